@@ -1,0 +1,1 @@
+//! ejecta: Smoothed Particle Hydrodynamics for meteorite and planetary impacts.
