@@ -1,1 +1,3 @@
 //! ejecta: Smoothed Particle Hydrodynamics for meteorite and planetary impacts.
+
+pub mod eos;

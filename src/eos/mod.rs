@@ -1,0 +1,366 @@
+//! Equations of state.
+//!
+//! Every EOS gives the pressure `p(ρ, u)` and adiabatic sound speed `c(ρ, u)` from the
+//! density `ρ` (kg/m³) and specific internal energy `u` (J/kg), in SI units throughout.
+//! The sound speed is the thermodynamic one,
+//! `c² = (∂P/∂ρ)_u + (P/ρ²)(∂P/∂u)_ρ`, evaluated analytically.
+//!
+//! Densities must be positive and finite; the functions do not check this on the hot path.
+
+mod hugoniot;
+mod ideal_gas;
+mod murnaghan;
+mod stiffened_gas;
+mod tillotson;
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+pub use hugoniot::{planar_hugoniot, HugoniotState};
+pub use ideal_gas::IdealGas;
+pub use murnaghan::Murnaghan;
+pub use stiffened_gas::StiffenedGas;
+pub use tillotson::{Tension, Tillotson};
+
+/// Common interface of all equations of state.
+pub trait EquationOfState {
+    /// Pressure (Pa) at density `rho` (kg/m³) and specific internal energy `u` (J/kg).
+    fn pressure(&self, rho: f64, u: f64) -> f64;
+    /// Adiabatic sound speed (m/s); never NaN and never negative.
+    fn sound_speed(&self, rho: f64, u: f64) -> f64;
+    /// Both at once (the hot path uses this; share the work).
+    fn pressure_and_sound_speed(&self, rho: f64, u: f64) -> (f64, f64);
+    /// Inverse for setting up bodies from a given pressure: the u >= 0 with p(rho, u) = p.
+    fn internal_energy(&self, rho: f64, p: f64) -> Result<f64, EosError>;
+}
+
+/// An equation of state chosen at run time.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Eos {
+    IdealGas(IdealGas),
+    Tillotson(Tillotson),
+    StiffenedGas(StiffenedGas),
+    Murnaghan(Murnaghan),
+}
+
+impl Eos {
+    /// Short machine-readable name of the EOS kind.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Eos::IdealGas(_) => "ideal_gas",
+            Eos::Tillotson(_) => "tillotson",
+            Eos::StiffenedGas(_) => "stiffened_gas",
+            Eos::Murnaghan(_) => "murnaghan",
+        }
+    }
+
+    /// Reference (zero-pressure, cold) density ρ0 where the EOS defines one.
+    pub fn reference_density(&self) -> Option<f64> {
+        match self {
+            Eos::IdealGas(_) | Eos::StiffenedGas(_) => None,
+            Eos::Tillotson(t) => Some(t.rho0),
+            Eos::Murnaghan(m) => Some(m.rho0),
+        }
+    }
+}
+
+impl EquationOfState for Eos {
+    #[inline]
+    fn pressure(&self, rho: f64, u: f64) -> f64 {
+        match self {
+            Eos::IdealGas(e) => e.pressure(rho, u),
+            Eos::Tillotson(e) => e.pressure(rho, u),
+            Eos::StiffenedGas(e) => e.pressure(rho, u),
+            Eos::Murnaghan(e) => e.pressure(rho, u),
+        }
+    }
+
+    #[inline]
+    fn sound_speed(&self, rho: f64, u: f64) -> f64 {
+        match self {
+            Eos::IdealGas(e) => e.sound_speed(rho, u),
+            Eos::Tillotson(e) => e.sound_speed(rho, u),
+            Eos::StiffenedGas(e) => e.sound_speed(rho, u),
+            Eos::Murnaghan(e) => e.sound_speed(rho, u),
+        }
+    }
+
+    #[inline]
+    fn pressure_and_sound_speed(&self, rho: f64, u: f64) -> (f64, f64) {
+        match self {
+            Eos::IdealGas(e) => e.pressure_and_sound_speed(rho, u),
+            Eos::Tillotson(e) => e.pressure_and_sound_speed(rho, u),
+            Eos::StiffenedGas(e) => e.pressure_and_sound_speed(rho, u),
+            Eos::Murnaghan(e) => e.pressure_and_sound_speed(rho, u),
+        }
+    }
+
+    fn internal_energy(&self, rho: f64, p: f64) -> Result<f64, EosError> {
+        match self {
+            Eos::IdealGas(e) => e.internal_energy(rho, p),
+            Eos::Tillotson(e) => e.internal_energy(rho, p),
+            Eos::StiffenedGas(e) => e.internal_energy(rho, p),
+            Eos::Murnaghan(e) => e.internal_energy(rho, p),
+        }
+    }
+}
+
+impl From<IdealGas> for Eos {
+    fn from(e: IdealGas) -> Self {
+        Eos::IdealGas(e)
+    }
+}
+
+impl From<Tillotson> for Eos {
+    fn from(e: Tillotson) -> Self {
+        Eos::Tillotson(e)
+    }
+}
+
+impl From<StiffenedGas> for Eos {
+    fn from(e: StiffenedGas) -> Self {
+        Eos::StiffenedGas(e)
+    }
+}
+
+impl From<Murnaghan> for Eos {
+    fn from(e: Murnaghan) -> Self {
+        Eos::Murnaghan(e)
+    }
+}
+
+/// Failure to invert an EOS for the internal energy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EosError {
+    /// No `u >= 0` reproduces the requested pressure at this density.
+    NoInternalEnergy {
+        eos: &'static str,
+        pressure: f64,
+        density: f64,
+    },
+    /// The EOS is barotropic: the density alone fixes the pressure.
+    Barotropic {
+        eos: &'static str,
+        pressure: f64,
+        density: f64,
+        barotropic_pressure: f64,
+    },
+    /// The root finder hit its iteration limit.
+    NotConverged {
+        eos: &'static str,
+        pressure: f64,
+        density: f64,
+        iterations: u32,
+    },
+    /// Density not positive and finite, or pressure not finite.
+    InvalidInput {
+        eos: &'static str,
+        pressure: f64,
+        density: f64,
+    },
+}
+
+impl fmt::Display for EosError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            EosError::NoInternalEnergy {
+                eos,
+                pressure,
+                density,
+            } => write!(
+                f,
+                "no internal energy >= 0 gives pressure {pressure:e} Pa \
+                 at density {density} kg/m3 for {eos}"
+            ),
+            EosError::Barotropic {
+                eos,
+                pressure,
+                density,
+                barotropic_pressure,
+            } => write!(
+                f,
+                "{eos} is barotropic: at density {density} kg/m3 its pressure is \
+                 {barotropic_pressure:e} Pa, so no internal energy gives pressure {pressure:e} Pa"
+            ),
+            EosError::NotConverged {
+                eos,
+                pressure,
+                density,
+                iterations,
+            } => write!(
+                f,
+                "internal energy for pressure {pressure:e} Pa at density {density} kg/m3 \
+                 did not converge in {iterations} iterations for {eos}"
+            ),
+            EosError::InvalidInput {
+                eos,
+                pressure,
+                density,
+            } => write!(
+                f,
+                "invalid state for {eos}: density {density} kg/m3 (must be positive and finite), \
+                 pressure {pressure:e} Pa (must be finite)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for EosError {}
+
+/// `sqrt(c2)` for `c2 > 0`, else 0 (also for NaN), then raised to `floor`.
+#[inline]
+pub(crate) fn floored_sqrt(c2: f64, floor: f64) -> f64 {
+    let c = if c2 > 0.0 { c2.sqrt() } else { 0.0 };
+    c.max(floor)
+}
+
+/// True when `rho` is a usable density and `p` a finite pressure.
+#[inline]
+pub(crate) fn valid_input(rho: f64, p: f64) -> bool {
+    rho > 0.0 && rho.is_finite() && p.is_finite()
+}
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    use super::EquationOfState;
+
+    /// Thermodynamic c² = (∂P/∂ρ)_u + (P/ρ²)(∂P/∂u)_ρ by central differences.
+    pub fn c2_finite_difference(eos: &impl EquationOfState, rho: f64, u: f64) -> f64 {
+        let hr = 1e-5 * rho;
+        let hu = 1e-5 * u.abs().max(1.0);
+        let dp_drho = (eos.pressure(rho + hr, u) - eos.pressure(rho - hr, u)) / (2.0 * hr);
+        let dp_du = (eos.pressure(rho, u + hu) - eos.pressure(rho, u - hu)) / (2.0 * hu);
+        dp_drho + eos.pressure(rho, u) / (rho * rho) * dp_du
+    }
+
+    pub fn rel_diff(a: f64, b: f64) -> f64 {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all_kinds() -> Vec<Eos> {
+        vec![
+            IdealGas { gamma: 1.4 }.into(),
+            Tillotson {
+                rho0: 2700.0,
+                big_a: 75.2e9,
+                big_b: 65.0e9,
+                a: 0.5,
+                b: 1.63,
+                alpha: 5.0,
+                beta: 5.0,
+                e0: 5.0e6,
+                e_iv: 3.0e6,
+                e_cv: 13.9e6,
+                tension: Tension::Allow,
+                cs_min: 0.0,
+            }
+            .into(),
+            StiffenedGas {
+                gamma: 4.4,
+                p_inf: 6.0e8,
+            }
+            .into(),
+            Murnaghan {
+                rho0: 998.0,
+                k0: 2.2e9,
+                n: 7.0,
+            }
+            .into(),
+        ]
+    }
+
+    #[test]
+    fn enum_dispatch_matches_inner_eos_and_names() {
+        let rho = 1100.0;
+        let u = 2.0e7;
+        for eos in all_kinds() {
+            let (p_inner, c_inner, name, rho0) = match &eos {
+                Eos::IdealGas(e) => (e.pressure(rho, u), e.sound_speed(rho, u), "ideal_gas", None),
+                Eos::Tillotson(e) => (
+                    e.pressure(rho, u),
+                    e.sound_speed(rho, u),
+                    "tillotson",
+                    Some(2700.0),
+                ),
+                Eos::StiffenedGas(e) => (
+                    e.pressure(rho, u),
+                    e.sound_speed(rho, u),
+                    "stiffened_gas",
+                    None,
+                ),
+                Eos::Murnaghan(e) => (
+                    e.pressure(rho, u),
+                    e.sound_speed(rho, u),
+                    "murnaghan",
+                    Some(998.0),
+                ),
+            };
+            let (p, c) = eos.pressure_and_sound_speed(rho, u);
+            assert_eq!(p, p_inner);
+            assert_eq!(c, c_inner);
+            assert_eq!(eos.pressure(rho, u), p);
+            assert_eq!(eos.sound_speed(rho, u), c);
+            assert!(c > 0.0);
+            assert_eq!(eos.kind_name(), name);
+            assert_eq!(eos.reference_density(), rho0);
+        }
+        // Spot values: ideal gas p = 0.4 * 1100 * 2e7; Murnaghan p = (K0/7)((1100/998)^7 - 1).
+        let kinds = all_kinds();
+        approx::assert_relative_eq!(
+            kinds[0].pressure(rho, u),
+            0.4 * 1100.0 * 2.0e7,
+            max_relative = 1e-15
+        );
+        let p_m = 2.2e9 / 7.0 * ((1100.0_f64 / 998.0).powi(7) - 1.0);
+        approx::assert_relative_eq!(kinds[3].pressure(rho, u), p_m, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn eos_ron_round_trip_preserves_parameters() {
+        let mut kinds = all_kinds();
+        kinds.push(
+            Tillotson {
+                tension: Tension::Cut { eta_cut: 0.9 },
+                cs_min: 52.77,
+                ..match &kinds[1] {
+                    Eos::Tillotson(t) => t.clone(),
+                    _ => unreachable!(),
+                }
+            }
+            .into(),
+        );
+        for eos in kinds {
+            let text = ron::to_string(&eos).unwrap();
+            let back: Eos = ron::from_str(&text).unwrap();
+            assert_eq!(back, eos, "{text}");
+            assert_eq!(back.pressure(2500.0, 4.0e6), eos.pressure(2500.0, 4.0e6));
+        }
+    }
+
+    #[test]
+    fn error_messages_name_quantities_and_values() {
+        let e = EosError::NoInternalEnergy {
+            eos: "Tillotson",
+            pressure: 1e9,
+            density: 2700.0,
+        };
+        assert_eq!(
+            e.to_string(),
+            "no internal energy >= 0 gives pressure 1e9 Pa at density 2700 kg/m3 for Tillotson"
+        );
+        let b = EosError::Barotropic {
+            eos: "Murnaghan",
+            pressure: 1e6,
+            density: 998.0,
+            barotropic_pressure: 0.0,
+        };
+        let msg = b.to_string();
+        assert!(msg.contains("barotropic") && msg.contains("1e6 Pa") && msg.contains("998 kg/m3"));
+    }
+}
