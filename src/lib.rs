@@ -1,3 +1,4 @@
 //! ejecta: Smoothed Particle Hydrodynamics for meteorite and planetary impacts.
 
+pub mod eos;
 pub mod kernel;
