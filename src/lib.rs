@@ -1,4 +1,8 @@
 //! ejecta: Smoothed Particle Hydrodynamics for meteorite and planetary impacts.
 
+pub mod cli;
+pub mod config;
 pub mod eos;
 pub mod kernel;
+pub mod materials;
+pub mod workflow;

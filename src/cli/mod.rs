@@ -1,0 +1,143 @@
+//! The `ejecta` command line.
+
+mod logging;
+
+use crate::config::summary;
+use crate::workflow::{self, LoadError};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit codes, documented in `--help` and the README.
+pub mod exit {
+    pub const SUCCESS: u8 = 0;
+    pub const INVALID_INPUT: u8 = 1;
+    pub const USAGE: u8 = 2;
+    pub const RUN_FAILED: u8 = 3;
+}
+
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  success
+  1  invalid input (the workflow or an override is wrong; diagnostics say where)
+  2  usage error (unknown command or option)
+  3  the run failed (numerical failure or I/O error)
+
+Logs go to stderr; set the level with -v/-q or RUST_LOG (e.g. RUST_LOG=ejecta=debug).";
+
+#[derive(Parser, Debug)]
+#[command(name = "ejecta", version, about = "Smoothed Particle Hydrodynamics for meteorite and planetary impacts", after_help = EXIT_CODES)]
+pub struct Cli {
+    /// More log output (-v debug, -vv trace).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    /// Less log output (-q warnings only, -qq errors only).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true, conflicts_with = "verbose")]
+    quiet: u8,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Args, Debug)]
+struct WorkflowArgs {
+    /// The workflow file (`.ej`).
+    file: PathBuf,
+    /// Override a workflow key, e.g. `--set simulation.scheme=ssph` or
+    /// `--set body.left.density=2.0`; checked like the file itself.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Parse and validate a workflow and print its plan.
+    Check {
+        #[command(flatten)]
+        workflow: WorkflowArgs,
+        /// Print the resolved configuration as RON instead of the summary.
+        #[arg(long)]
+        resolved: bool,
+    },
+    /// Run a workflow.
+    Run {
+        #[command(flatten)]
+        workflow: WorkflowArgs,
+        /// Directory for snapshots (default: runs/<simulation name>/).
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                exit::USAGE
+            } else {
+                exit::SUCCESS
+            });
+        }
+    };
+    logging::init(cli.verbose, cli.quiet);
+    ExitCode::from(dispatch(cli.command))
+}
+
+fn load(args: &WorkflowArgs) -> Result<workflow::Workflow, u8> {
+    workflow::load_file(&args.file, &args.set).map_err(|e| {
+        eprint!(
+            "{}",
+            match &e {
+                LoadError::Invalid { report, .. } => report.clone(),
+                io => format!("error: {io}\n"),
+            }
+        );
+        exit::INVALID_INPUT
+    })
+}
+
+fn dispatch(command: Command) -> u8 {
+    match command {
+        Command::Check { workflow, resolved } => match load(&workflow) {
+            Ok(w) if resolved => {
+                out(&format!("{}\n", w.config.to_ron()));
+                exit::SUCCESS
+            }
+            Ok(w) => {
+                out(&summary::summary(&w.config));
+                exit::SUCCESS
+            }
+            Err(code) => code,
+        },
+        Command::Run {
+            workflow,
+            output,
+            threads,
+        } => {
+            let w = match load(&workflow) {
+                Ok(w) => w,
+                Err(code) => return code,
+            };
+            if threads == Some(0) {
+                eprintln!("error: --threads must be at least 1");
+                return exit::USAGE;
+            }
+            let _ = output;
+            out(&summary::summary(&w.config));
+            eprintln!(
+                "error: this build validates workflows but has no SPH engine yet; nothing was run"
+            );
+            exit::RUN_FAILED
+        }
+    }
+}
+
+/// Writes to stdout; a closed pipe (`ejecta check ... | head`) is not an error.
+fn out(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}

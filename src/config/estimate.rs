@@ -1,0 +1,62 @@
+//! Particle-count estimates from region volumes, for `ejecta check` and
+//! planning; the initial-condition generator gives exact counts.
+
+use super::{Body, Domain, Region};
+use std::f64::consts::PI;
+
+/// Expected number of lattice sites of `body`, clipped to the domain's bounds.
+pub fn particles(body: &Body, domain: &Domain, dim: usize) -> f64 {
+    let site: f64 =
+        body.lattice.spacing.iter().product::<f64>() * body.lattice.kind.site_volume_factor(dim);
+    region_volume(&body.region, domain, dim) / site
+}
+
+fn ball_volume(r: f64, dim: usize) -> f64 {
+    match dim {
+        1 => 2.0 * r,
+        2 => PI * r * r,
+        _ => 4.0 / 3.0 * PI * r * r * r,
+    }
+}
+
+/// Volume (length, area) of a region; a half-space needs finite domain bounds.
+pub fn region_volume(region: &Region, domain: &Domain, dim: usize) -> f64 {
+    match region {
+        Region::Box { min, max } => (0..dim)
+            .map(|a| clipped(min[a], max[a], domain, a))
+            .product(),
+        Region::Sphere { radius, .. } => ball_volume(*radius, dim),
+        Region::Cylinder { radius, length, .. } => ball_volume(*radius, dim - 1) * length,
+        Region::Halfspace { point, normal } => {
+            let (Some(lo), Some(hi)) = (&domain.min, &domain.max) else {
+                return f64::INFINITY;
+            };
+            // Fraction of the domain box on the material side, by sampling a
+            // regular grid of cell centres.
+            const N: usize = 64;
+            let cells = N.pow(dim as u32);
+            let inside = (0..cells)
+                .filter(|&c| {
+                    let mut rem = c;
+                    (0..dim)
+                        .map(|a| {
+                            let i = rem % N;
+                            rem /= N;
+                            let x = lo[a] + (i as f64 + 0.5) / N as f64 * (hi[a] - lo[a]);
+                            (x - point[a]) * normal[a]
+                        })
+                        .sum::<f64>()
+                        <= 0.0
+                })
+                .count();
+            let volume: f64 = (0..dim).map(|a| hi[a] - lo[a]).product();
+            volume * inside as f64 / cells as f64
+        }
+    }
+}
+
+fn clipped(a: f64, b: f64, domain: &Domain, axis: usize) -> f64 {
+    let lo = domain.min.as_ref().map_or(a, |m| a.max(m[axis]));
+    let hi = domain.max.as_ref().map_or(b, |m| b.min(m[axis]));
+    (hi - lo).max(0.0)
+}

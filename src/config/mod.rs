@@ -1,0 +1,294 @@
+//! The resolved configuration: what a workflow means once it is validated,
+//! every default filled in and every quantity in SI. Plain serde structs, so
+//! the same value is printed by `ejecta check --resolved`, stored in every
+//! snapshot and checkpoint, and read back on restart.
+
+pub mod estimate;
+pub mod summary;
+
+use crate::eos::Eos;
+use crate::kernel::KernelKind;
+use serde::{Deserialize, Serialize};
+
+/// Version of this layout, stored next to it in files.
+pub const SCHEMA_VERSION: u32 = 1;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    pub name: String,
+    pub dimensions: usize,
+    pub scheme: Scheme,
+    pub kernel: KernelConfig,
+    pub viscosity: Viscosity,
+    pub domain: Domain,
+    /// Uniform external acceleration (m/s²), only when the scene asks for it.
+    pub gravity: Option<Vec<f64>>,
+    pub materials: Vec<Material>,
+    pub bodies: Vec<Body>,
+    pub run: Run,
+    pub output: Output,
+    pub checkpoint: Checkpoint,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// Standard SPH: density summation, grad-h forces (Springel & Hernquist 2002).
+    Ssph,
+    /// Density-independent SPH with Y = p^alpha ΔV (Saitoh & Makino 2013).
+    Disph {
+        alpha: f64,
+        /// Pressure floor (Pa) that keeps Y positive; `None` picks it per
+        /// material from the EOS.
+        p_min: Option<f64>,
+    },
+}
+
+impl Scheme {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Scheme::Ssph => "ssph",
+            Scheme::Disph { .. } => "disph",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KernelConfig {
+    pub kind: KernelKind,
+    pub smoothing: Smoothing,
+    pub h_min: Option<f64>,
+    pub h_max: Option<f64>,
+}
+
+/// How the target smoothing length is set.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Smoothing {
+    /// h = eta (m/rho)^(1/D).
+    Eta(f64),
+    /// Expected neighbours inside the kernel support.
+    Neighbours(f64),
+}
+
+impl KernelConfig {
+    pub fn eta(&self, dim: usize) -> f64 {
+        match self.smoothing {
+            Smoothing::Eta(eta) => eta,
+            Smoothing::Neighbours(n) => self.kind.eta_for_neighbours(n, dim),
+        }
+    }
+
+    pub fn neighbours(&self, dim: usize) -> f64 {
+        match self.smoothing {
+            Smoothing::Eta(eta) => self.kind.neighbours_for_eta(eta, dim),
+            Smoothing::Neighbours(n) => n,
+        }
+    }
+}
+
+/// Monaghan (1997) signal-velocity artificial viscosity.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Viscosity {
+    pub alpha: f64,
+    pub beta: f64,
+    pub balsara: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Boundary {
+    /// Vacuum: particles may leave.
+    Open,
+    Periodic,
+}
+
+impl Boundary {
+    pub const NAMES: [&'static str; 2] = ["open", "periodic"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Boundary::Open => "open",
+            Boundary::Periodic => "periodic",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Domain {
+    /// Lower and upper corners; required along periodic axes.
+    pub min: Option<Vec<f64>>,
+    pub max: Option<Vec<f64>>,
+    /// One per axis.
+    pub boundary: Vec<Boundary>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    pub name: String,
+    pub eos: Eos,
+    /// Where the parameters come from (presets record their literature source).
+    pub source: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Body {
+    pub name: String,
+    /// Index into `Config::materials`.
+    pub material: usize,
+    pub region: Region,
+    pub lattice: Lattice,
+    pub density: f64,
+    pub thermal: Thermal,
+    pub velocity: Vec<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Thermal {
+    Pressure(f64),
+    InternalEnergy(f64),
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Region {
+    Box {
+        min: Vec<f64>,
+        max: Vec<f64>,
+    },
+    Sphere {
+        center: Vec<f64>,
+        radius: f64,
+    },
+    /// A cylinder (a rectangle in 2D) around `axis` through `center`.
+    Cylinder {
+        center: Vec<f64>,
+        axis: Vec<f64>,
+        radius: f64,
+        length: f64,
+    },
+    /// Points x with (x − point)·normal ≤ 0, clipped to the domain.
+    Halfspace {
+        point: Vec<f64>,
+        normal: Vec<f64>,
+    },
+}
+
+impl Region {
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Region::Box { .. } => "box",
+            Region::Sphere { .. } => "sphere",
+            Region::Cylinder { .. } => "cylinder",
+            Region::Halfspace { .. } => "halfspace",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Lattice {
+    pub kind: LatticeKind,
+    /// Per-axis spacing (m).
+    pub spacing: Vec<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LatticeKind {
+    Cubic,
+    /// Hexagonal close packing (triangular in 2D).
+    Hcp,
+}
+
+impl LatticeKind {
+    /// Volume per lattice site in units of spacing^D.
+    pub fn site_volume_factor(self, dim: usize) -> f64 {
+        match (self, dim) {
+            (LatticeKind::Cubic, _) | (LatticeKind::Hcp, 1) => 1.0,
+            (LatticeKind::Hcp, 2) => 3f64.sqrt() / 2.0,
+            (LatticeKind::Hcp, _) => 1.0 / 2f64.sqrt(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Run {
+    pub end_time: f64,
+    pub cfl: f64,
+    pub max_steps: Option<u64>,
+    /// Smallest acceptable time step (s) before the run is stopped.
+    pub dt_min: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Output {
+    pub cadence: OutputCadence,
+    /// Snapshot datasets to write; empty means all.
+    pub fields: Vec<String>,
+    pub dir: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutputCadence {
+    /// Simulated time between snapshots (s).
+    Time(f64),
+    Steps(u64),
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub cadence: CheckpointCadence,
+    pub keep: u32,
+    pub dir: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CheckpointCadence {
+    /// Wall-clock seconds between checkpoints.
+    WallClock(f64),
+    Steps(u64),
+}
+
+/// Snapshot datasets a workflow may list in `output { fields [...] }`.
+pub const SNAPSHOT_FIELDS: &[&str] = &[
+    "Coordinates",
+    "Velocities",
+    "Masses",
+    "Density",
+    "InternalEnergy",
+    "SmoothingLength",
+    "Pressure",
+    "SoundSpeed",
+    "ParticleIDs",
+    "MaterialID",
+    "BodyID",
+];
+
+impl Config {
+    pub fn to_ron(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .expect("the configuration serialises")
+    }
+
+    pub fn from_ron(text: &str) -> Result<Config, ron::error::SpannedError> {
+        ron::from_str(text)
+    }
+
+    /// Where snapshots go unless `--output` says otherwise.
+    pub fn output_dir(&self) -> String {
+        self.output
+            .dir
+            .clone()
+            .unwrap_or_else(|| format!("runs/{}", self.name))
+    }
+
+    pub fn checkpoint_dir(&self) -> String {
+        self.checkpoint
+            .dir
+            .clone()
+            .unwrap_or_else(|| format!("checkpoints/{}", self.name))
+    }
+}

@@ -1,0 +1,163 @@
+//! The human-readable plan printed by `ejecta check`.
+
+use super::{
+    estimate, Boundary, CheckpointCadence, Config, OutputCadence, Region, Scheme, Smoothing,
+    Thermal,
+};
+use crate::eos::Eos;
+use std::fmt::Write;
+
+fn vec_str(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+fn duration(s: f64) -> String {
+    if s >= 3600.0 && (s / 3600.0).fract() == 0.0 {
+        format!("{} h", s / 3600.0)
+    } else if s >= 60.0 && (s / 60.0).fract() == 0.0 {
+        format!("{} min", s / 60.0)
+    } else {
+        format!("{s} s")
+    }
+}
+
+fn eos_str(eos: &Eos) -> String {
+    match eos {
+        Eos::IdealGas(g) => format!("ideal gas, gamma {}", g.gamma),
+        Eos::Tillotson(t) => format!(
+            "Tillotson, rho0 {} kg/m3, A {:.4} GPa, c0 {:.0} m/s",
+            t.rho0,
+            t.big_a / 1e9,
+            (t.big_a / t.rho0).sqrt()
+        ),
+        Eos::StiffenedGas(s) => format!("stiffened gas, gamma {}, p_inf {} Pa", s.gamma, s.p_inf),
+        Eos::Murnaghan(m) => format!(
+            "Murnaghan, rho0 {} kg/m3, K0 {} Pa, n {}",
+            m.rho0, m.k0, m.n
+        ),
+    }
+}
+
+/// Estimated particles per body, and their total.
+pub fn particle_estimates(c: &Config) -> (Vec<f64>, f64) {
+    let per: Vec<f64> = c
+        .bodies
+        .iter()
+        .map(|b| estimate::particles(b, &c.domain, c.dimensions).round())
+        .collect();
+    let total = per.iter().sum();
+    (per, total)
+}
+
+pub fn summary(c: &Config) -> String {
+    let mut s = String::new();
+    let d = c.dimensions;
+    let _ = writeln!(s, "workflow `{}` is valid", c.name);
+    let _ = writeln!(s, "  dimensions  {d}");
+    let scheme = match &c.scheme {
+        Scheme::Ssph => "ssph (standard SPH, grad-h)".to_string(),
+        Scheme::Disph { alpha, p_min } => format!(
+            "disph (Y = p^{alpha} dV){}",
+            p_min.map_or(String::new(), |p| format!(", p_min {p} Pa"))
+        ),
+    };
+    let _ = writeln!(s, "  scheme      {scheme}");
+    let h = match c.kernel.smoothing {
+        Smoothing::Eta(e) => format!("eta {e}"),
+        Smoothing::Neighbours(n) => format!("neighbours {n}"),
+    };
+    let _ = writeln!(
+        s,
+        "  kernel      {} ({h}: eta {:.4}, ~{:.0} neighbours)",
+        c.kernel.kind.name(),
+        c.kernel.eta(d),
+        c.kernel.neighbours(d)
+    );
+    let v = &c.viscosity;
+    let _ = writeln!(
+        s,
+        "  viscosity   alpha {} beta {}, Balsara {}",
+        v.alpha,
+        v.beta,
+        if v.balsara { "on" } else { "off" }
+    );
+    let bounds: Vec<&str> = c.domain.boundary.iter().map(|b| b.name()).collect();
+    let extent = match (&c.domain.min, &c.domain.max) {
+        (Some(lo), Some(hi)) => format!("{} to {}", vec_str(lo), vec_str(hi)),
+        _ => "unbounded".to_string(),
+    };
+    let _ = writeln!(
+        s,
+        "  domain      {extent}, boundaries [{}]",
+        bounds.join(", ")
+    );
+    let mut physics = vec!["hydrodynamics"];
+    if c.gravity.is_some() {
+        physics.push("uniform gravity");
+    }
+    if c.domain.boundary.contains(&Boundary::Periodic) {
+        physics.push("periodic images");
+    }
+    let _ = writeln!(s, "  physics     {}", physics.join(", "));
+    if let Some(g) = &c.gravity {
+        let _ = writeln!(s, "  gravity     {} m/s2", vec_str(g));
+    }
+    for m in &c.materials {
+        let _ = writeln!(s, "  material    {}: {}", m.name, eos_str(&m.eos));
+        if let Some(src) = &m.source {
+            let _ = writeln!(s, "              source: {src}");
+        }
+    }
+    let (per, total) = particle_estimates(c);
+    for (b, n) in c.bodies.iter().zip(&per) {
+        let region = match &b.region {
+            Region::Sphere { radius, .. } => format!("sphere r = {radius} m"),
+            r => r.kind_name().to_string(),
+        };
+        let thermal = match b.thermal {
+            Thermal::Pressure(p) => format!("p {p} Pa"),
+            Thermal::InternalEnergy(u) => format!("u {u} J/kg"),
+        };
+        let speed = b.velocity.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let _ = writeln!(
+            s,
+            "  body        {}: {}, {region}, rho {} kg/m3, {thermal}, |v| {speed} m/s, ~{n} particles",
+            b.name, c.materials[b.material].name, b.density
+        );
+    }
+    let _ = writeln!(s, "  particles   ~{total} in total");
+    let r = &c.run;
+    let mut run = format!("end_time {} s, cfl {}", r.end_time, r.cfl);
+    if let Some(m) = r.max_steps {
+        let _ = write!(run, ", max_steps {m}");
+    }
+    if let Some(m) = r.dt_min {
+        let _ = write!(run, ", dt_min {m} s");
+    }
+    let _ = writeln!(s, "  run         {run}");
+    let out = match c.output.cadence {
+        OutputCadence::Time(dt) => format!(
+            "every {dt} s (~{} snapshots)",
+            (r.end_time / dt).floor() as u64 + 1
+        ),
+        OutputCadence::Steps(n) => format!("every {n} steps"),
+    };
+    let fields = if c.output.fields.is_empty() {
+        "all fields".to_string()
+    } else {
+        c.output.fields.join(", ")
+    };
+    let _ = writeln!(s, "  output      {out}, {fields} -> {}/", c.output_dir());
+    let ck = match c.checkpoint.cadence {
+        CheckpointCadence::WallClock(t) => format!("every {} of wall-clock", duration(t)),
+        CheckpointCadence::Steps(n) => format!("every {n} steps"),
+    };
+    let _ = writeln!(
+        s,
+        "  checkpoint  {ck}, keep {} -> {}/",
+        c.checkpoint.keep,
+        c.checkpoint_dir()
+    );
+    s
+}

@@ -1,0 +1,191 @@
+//! Located diagnostics: `FILE:LINE:COL: error: message`, the offending line
+//! with a caret under the span, notes pointing elsewhere and a hint.
+
+use super::source::{SourceMap, Span};
+use std::fmt::Write;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostic {
+    pub message: String,
+    pub span: Option<Span>,
+    /// Secondary locations, e.g. "first defined here".
+    pub notes: Vec<(Span, String)>,
+    pub hint: Option<String>,
+}
+
+impl Diagnostic {
+    pub fn error(span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            message: message.into(),
+            span: Some(span),
+            notes: Vec::new(),
+            hint: None,
+        }
+    }
+
+    /// An error that belongs to the whole input rather than one place in it.
+    pub fn global(message: impl Into<String>) -> Self {
+        Diagnostic {
+            message: message.into(),
+            span: None,
+            notes: Vec::new(),
+            hint: None,
+        }
+    }
+
+    pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
+        self.hint = Some(hint.into());
+        self
+    }
+
+    pub fn with_note(mut self, span: Span, note: impl Into<String>) -> Self {
+        self.notes.push((span, note.into()));
+        self
+    }
+}
+
+/// Errors collected over one pass.
+#[derive(Clone, Debug, Default)]
+pub struct Diagnostics {
+    pub items: Vec<Diagnostic>,
+}
+
+impl Diagnostics {
+    pub fn push(&mut self, d: Diagnostic) {
+        self.items.push(d);
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    pub fn extend(&mut self, other: Diagnostics) {
+        self.items.extend(other.items);
+    }
+
+    /// Sorted by location, so the report reads top to bottom.
+    pub fn render(&self, sources: &SourceMap) -> String {
+        let mut items: Vec<&Diagnostic> = self.items.iter().collect();
+        items.sort_by_key(|d| d.span.map(|s| (s.source.0, s.start)));
+        let mut out = String::new();
+        for d in items {
+            render_one(&mut out, d, sources);
+        }
+        let n = self.items.len();
+        let _ = writeln!(out, "{n} error{} found", if n == 1 { "" } else { "s" });
+        out
+    }
+}
+
+fn render_one(out: &mut String, d: &Diagnostic, sources: &SourceMap) {
+    match d.span {
+        Some(span) => {
+            let src = sources.get(span.source);
+            let (line, col) = src.line_col(span.start as usize);
+            let _ = writeln!(out, "{}:{line}:{col}: error: {}", src.name, d.message);
+            snippet(out, sources, span);
+        }
+        None => {
+            let _ = writeln!(out, "error: {}", d.message);
+        }
+    }
+    for (span, note) in &d.notes {
+        let src = sources.get(span.source);
+        let (line, col) = src.line_col(span.start as usize);
+        let _ = writeln!(out, "{}:{line}:{col}: note: {note}", src.name);
+        snippet(out, sources, *span);
+    }
+    if let Some(h) = &d.hint {
+        let _ = writeln!(out, "  = hint: {h}");
+    }
+}
+
+fn snippet(out: &mut String, sources: &SourceMap, span: Span) {
+    let src = sources.get(span.source);
+    let (line, col) = src.line_col(span.start as usize);
+    let text = src.line_text(line);
+    // Printable form of the line: control characters would garble the terminal.
+    let shown: String = text
+        .chars()
+        .map(|c| if c.is_control() && c != '\t' { '?' } else { c })
+        .collect();
+    let (end_line, end_col) = src.line_col(span.end as usize);
+    let width = if end_line == line {
+        end_col.saturating_sub(col).max(1)
+    } else {
+        shown.chars().count().saturating_sub(col - 1).max(1)
+    };
+    let gutter = line.to_string().len();
+    let _ = writeln!(out, "{:gutter$} |", "");
+    let _ = writeln!(out, "{line} | {shown}");
+    let pad: String = shown
+        .chars()
+        .take(col - 1)
+        .map(|c| if c == '\t' { '\t' } else { ' ' })
+        .collect();
+    let _ = writeln!(out, "{:gutter$} | {pad}{}", "", "^".repeat(width));
+}
+
+/// Closest candidate by edit distance, for "did you mean ...?" hints.
+pub fn did_you_mean<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        let d = edit_distance(&word.to_lowercase(), &c.to_lowercase());
+        let limit = (c.len().max(word.len()) / 3).max(1);
+        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.chars().enumerate() {
+        cur[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::workflow::source::Source;
+
+    #[test]
+    fn suggestions_pick_the_nearest_key() {
+        let keys = ["density", "pressure", "internal_energy", "velocity"];
+        assert_eq!(did_you_mean("densty", keys), Some("density"));
+        assert_eq!(did_you_mean("presure", keys), Some("pressure"));
+        assert_eq!(did_you_mean("colour", keys), None);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+
+    #[test]
+    fn rendering_shows_location_line_and_caret() {
+        let mut map = SourceMap::default();
+        let id = map.add(Source::new("w.ej", "run {\n  cfl -0.3\n}\n"));
+        let mut ds = Diagnostics::default();
+        ds.push(Diagnostic::error(Span::new(id, 12, 16), "bad cfl").with_hint("positive"));
+        let text = ds.render(&map);
+        assert!(text.starts_with("w.ej:2:7: error: bad cfl\n"), "{text}");
+        assert!(text.contains("2 |   cfl -0.3\n"), "{text}");
+        assert!(text.contains("  |       ^^^^\n"), "{text}");
+        assert!(text.contains("= hint: positive"), "{text}");
+        assert!(text.ends_with("1 error found\n"));
+    }
+}
