@@ -76,11 +76,7 @@ pub fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() {
-                exit::USAGE
-            } else {
-                exit::SUCCESS
-            });
+            return ExitCode::from(if e.use_stderr() { exit::USAGE } else { exit::SUCCESS });
         }
     };
     logging::init(cli.verbose, cli.quiet);
@@ -128,9 +124,7 @@ fn dispatch(command: Command) -> u8 {
             }
             let _ = output;
             out(&summary::summary(&w.config));
-            eprintln!(
-                "error: this build validates workflows but has no SPH engine yet; nothing was run"
-            );
+            eprintln!("error: this build validates workflows but has no SPH engine yet; nothing was run");
             exit::RUN_FAILED
         }
     }

@@ -6,8 +6,7 @@ use std::f64::consts::PI;
 
 /// Expected number of lattice sites of `body`, clipped to the domain's bounds.
 pub fn particles(body: &Body, domain: &Domain, dim: usize) -> f64 {
-    let site: f64 =
-        body.lattice.spacing.iter().product::<f64>() * body.lattice.kind.site_volume_factor(dim);
+    let site: f64 = body.lattice.spacing.iter().product::<f64>() * body.lattice.kind.site_volume_factor(dim);
     region_volume(&body.region, domain, dim) / site
 }
 
@@ -22,9 +21,7 @@ fn ball_volume(r: f64, dim: usize) -> f64 {
 /// Volume (length, area) of a region; a half-space needs finite domain bounds.
 pub fn region_volume(region: &Region, domain: &Domain, dim: usize) -> f64 {
     match region {
-        Region::Box { min, max } => (0..dim)
-            .map(|a| clipped(min[a], max[a], domain, a))
-            .product(),
+        Region::Box { min, max } => (0..dim).map(|a| clipped(min[a], max[a], domain, a)).product(),
         Region::Sphere { radius, .. } => ball_volume(*radius, dim),
         Region::Cylinder { radius, length, .. } => ball_volume(*radius, dim - 1) * length,
         Region::Halfspace { point, normal } => {

@@ -269,8 +269,7 @@ pub const SNAPSHOT_FIELDS: &[&str] = &[
 
 impl Config {
     pub fn to_ron(&self) -> String {
-        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
-            .expect("the configuration serialises")
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default()).expect("the configuration serialises")
     }
 
     pub fn from_ron(text: &str) -> Result<Config, ron::error::SpannedError> {
@@ -279,10 +278,7 @@ impl Config {
 
     /// Where snapshots go unless `--output` says otherwise.
     pub fn output_dir(&self) -> String {
-        self.output
-            .dir
-            .clone()
-            .unwrap_or_else(|| format!("runs/{}", self.name))
+        self.output.dir.clone().unwrap_or_else(|| format!("runs/{}", self.name))
     }
 
     pub fn checkpoint_dir(&self) -> String {

@@ -1,9 +1,6 @@
 //! The human-readable plan printed by `ejecta check`.
 
-use super::{
-    estimate, Boundary, CheckpointCadence, Config, OutputCadence, Region, Scheme, Smoothing,
-    Thermal,
-};
+use super::{estimate, Boundary, CheckpointCadence, Config, OutputCadence, Region, Scheme, Smoothing, Thermal};
 use crate::eos::Eos;
 use std::fmt::Write;
 
@@ -32,10 +29,7 @@ fn eos_str(eos: &Eos) -> String {
             (t.big_a / t.rho0).sqrt()
         ),
         Eos::StiffenedGas(s) => format!("stiffened gas, gamma {}, p_inf {} Pa", s.gamma, s.p_inf),
-        Eos::Murnaghan(m) => format!(
-            "Murnaghan, rho0 {} kg/m3, K0 {} Pa, n {}",
-            m.rho0, m.k0, m.n
-        ),
+        Eos::Murnaghan(m) => format!("Murnaghan, rho0 {} kg/m3, K0 {} Pa, n {}", m.rho0, m.k0, m.n),
     }
 }
 
@@ -87,11 +81,7 @@ pub fn summary(c: &Config) -> String {
         (Some(lo), Some(hi)) => format!("{} to {}", vec_str(lo), vec_str(hi)),
         _ => "unbounded".to_string(),
     };
-    let _ = writeln!(
-        s,
-        "  domain      {extent}, boundaries [{}]",
-        bounds.join(", ")
-    );
+    let _ = writeln!(s, "  domain      {extent}, boundaries [{}]", bounds.join(", "));
     let mut physics = vec!["hydrodynamics"];
     if c.gravity.is_some() {
         physics.push("uniform gravity");
@@ -137,10 +127,7 @@ pub fn summary(c: &Config) -> String {
     }
     let _ = writeln!(s, "  run         {run}");
     let out = match c.output.cadence {
-        OutputCadence::Time(dt) => format!(
-            "every {dt} s (~{} snapshots)",
-            (r.end_time / dt).floor() as u64 + 1
-        ),
+        OutputCadence::Time(dt) => format!("every {dt} s (~{} snapshots)", (r.end_time / dt).floor() as u64 + 1),
         OutputCadence::Steps(n) => format!("every {n} steps"),
     };
     let fields = if c.output.fields.is_empty() {

@@ -144,11 +144,7 @@ mod tests {
             s.density * (s.shock_speed - u_p),
             max_relative = 1e-12
         );
-        assert_relative_eq!(
-            s.pressure - p0,
-            rho0 * s.shock_speed * u_p,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(s.pressure - p0, rho0 * s.shock_speed * u_p, max_relative = 1e-12);
         assert_relative_eq!(
             s.internal_energy,
             0.5 * (s.pressure + p0) * (1.0 / rho0 - 1.0 / s.density),
@@ -170,11 +166,7 @@ mod tests {
         assert_relative_eq!(s.pressure, 59.9e9, max_relative = 5e-3);
         assert_relative_eq!(s.shock_speed, 8870.0, max_relative = 5e-3);
         assert_relative_eq!(s.density, 3760.0, max_relative = 1e-2);
-        assert_relative_eq!(
-            s.internal_energy,
-            0.5 * 2500.0 * 2500.0,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(s.internal_energy, 0.5 * 2500.0 * 2500.0, max_relative = 1e-12);
         assert_jump_conditions(&al, 2700.0, 2500.0, &s);
     }
 
@@ -197,16 +189,8 @@ mod tests {
         for gamma in [1.4, 5.0 / 3.0] {
             let eos = IdealGas { gamma };
             let s = planar_hugoniot(&eos, 1.0, 3.0).unwrap();
-            assert_relative_eq!(
-                s.density,
-                (gamma + 1.0) / (gamma - 1.0),
-                max_relative = 1e-12
-            );
-            assert_relative_eq!(
-                s.shock_speed,
-                0.5 * (gamma + 1.0) * 3.0,
-                max_relative = 1e-12
-            );
+            assert_relative_eq!(s.density, (gamma + 1.0) / (gamma - 1.0), max_relative = 1e-12);
+            assert_relative_eq!(s.shock_speed, 0.5 * (gamma + 1.0) * 3.0, max_relative = 1e-12);
             assert_relative_eq!(s.pressure, 0.5 * (gamma + 1.0) * 9.0, max_relative = 1e-12);
             assert_jump_conditions(&eos, 1.0, 3.0, &s);
         }

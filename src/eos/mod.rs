@@ -164,11 +164,7 @@ pub enum EosError {
 impl fmt::Display for EosError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            EosError::NoInternalEnergy {
-                eos,
-                pressure,
-                density,
-            } => write!(
+            EosError::NoInternalEnergy { eos, pressure, density } => write!(
                 f,
                 "no internal energy >= 0 gives pressure {pressure:e} Pa \
                  at density {density} kg/m3 for {eos}"
@@ -193,11 +189,7 @@ impl fmt::Display for EosError {
                 "internal energy for pressure {pressure:e} Pa at density {density} kg/m3 \
                  did not converge in {iterations} iterations for {eos}"
             ),
-            EosError::InvalidInput {
-                eos,
-                pressure,
-                density,
-            } => write!(
+            EosError::InvalidInput { eos, pressure, density } => write!(
                 f,
                 "invalid state for {eos}: density {density} kg/m3 (must be positive and finite), \
                  pressure {pressure:e} Pa (must be finite)"
@@ -282,24 +274,9 @@ mod tests {
         for eos in all_kinds() {
             let (p_inner, c_inner, name, rho0) = match &eos {
                 Eos::IdealGas(e) => (e.pressure(rho, u), e.sound_speed(rho, u), "ideal_gas", None),
-                Eos::Tillotson(e) => (
-                    e.pressure(rho, u),
-                    e.sound_speed(rho, u),
-                    "tillotson",
-                    Some(2700.0),
-                ),
-                Eos::StiffenedGas(e) => (
-                    e.pressure(rho, u),
-                    e.sound_speed(rho, u),
-                    "stiffened_gas",
-                    None,
-                ),
-                Eos::Murnaghan(e) => (
-                    e.pressure(rho, u),
-                    e.sound_speed(rho, u),
-                    "murnaghan",
-                    Some(998.0),
-                ),
+                Eos::Tillotson(e) => (e.pressure(rho, u), e.sound_speed(rho, u), "tillotson", Some(2700.0)),
+                Eos::StiffenedGas(e) => (e.pressure(rho, u), e.sound_speed(rho, u), "stiffened_gas", None),
+                Eos::Murnaghan(e) => (e.pressure(rho, u), e.sound_speed(rho, u), "murnaghan", Some(998.0)),
             };
             let (p, c) = eos.pressure_and_sound_speed(rho, u);
             assert_eq!(p, p_inner);
@@ -312,11 +289,7 @@ mod tests {
         }
         // Spot values: ideal gas p = 0.4 * 1100 * 2e7; Murnaghan p = (K0/7)((1100/998)^7 - 1).
         let kinds = all_kinds();
-        approx::assert_relative_eq!(
-            kinds[0].pressure(rho, u),
-            0.4 * 1100.0 * 2.0e7,
-            max_relative = 1e-15
-        );
+        approx::assert_relative_eq!(kinds[0].pressure(rho, u), 0.4 * 1100.0 * 2.0e7, max_relative = 1e-15);
         let p_m = 2.2e9 / 7.0 * ((1100.0_f64 / 998.0).powi(7) - 1.0);
         approx::assert_relative_eq!(kinds[3].pressure(rho, u), p_m, max_relative = 1e-14);
     }

@@ -77,18 +77,9 @@ mod tests {
     fn murnaghan_sound_speed_matches_thermodynamic_derivative() {
         let eos = water();
         // c(ρ0) = sqrt(K0/ρ0) = sqrt(2.2e6) = 1483.24 m/s.
-        assert_relative_eq!(
-            eos.sound_speed(1000.0, 0.0),
-            2.2e6_f64.sqrt(),
-            max_relative = 1e-14
-        );
+        assert_relative_eq!(eos.sound_speed(1000.0, 0.0), 2.2e6_f64.sqrt(), max_relative = 1e-14);
         assert_relative_eq!(eos.sound_speed(1000.0, 0.0), 1483.24, max_relative = 1e-5);
-        for &(rho, u) in &[
-            (1000.0, 0.0),
-            (1100.0, 1.0e5),
-            (950.0, 3.0e6),
-            (1500.0, 2.0e6),
-        ] {
+        for &(rho, u) in &[(1000.0, 0.0), (1100.0, 1.0e5), (950.0, 3.0e6), (1500.0, 2.0e6)] {
             let c = eos.sound_speed(rho, u);
             assert!(rel_diff(c * c, c2_finite_difference(&eos, rho, u)) < 1e-6);
         }

@@ -68,12 +68,7 @@ mod tests {
     #[test]
     fn stiffened_gas_sound_speed_matches_thermodynamic_derivative() {
         let eos = water();
-        for &(rho, u) in &[
-            (1000.0, 7.1e5),
-            (1000.0, 1.0e6),
-            (1500.0, 3.0e6),
-            (900.0, 8.0e5),
-        ] {
+        for &(rho, u) in &[(1000.0, 7.1e5), (1000.0, 1.0e6), (1500.0, 3.0e6), (900.0, 8.0e5)] {
             let c = eos.sound_speed(rho, u);
             assert!(
                 rel_diff(c * c, c2_finite_difference(&eos, rho, u)) < 1e-6,
@@ -87,11 +82,7 @@ mod tests {
         // u such that p = 1 atm at 1000 kg/m³; c = sqrt(4.4 (101325 + 6e8) / 1000) = 1624.94 m/s.
         let eos = water();
         let u = eos.internal_energy(1000.0, 101_325.0).unwrap();
-        assert_relative_eq!(
-            u,
-            (101_325.0 + 4.4 * 6.0e8) / (3.4 * 1000.0),
-            max_relative = 1e-15
-        );
+        assert_relative_eq!(u, (101_325.0 + 4.4 * 6.0e8) / (3.4 * 1000.0), max_relative = 1e-15);
         assert_relative_eq!(eos.pressure(1000.0, u), 101_325.0, max_relative = 1e-9);
         assert_relative_eq!(eos.sound_speed(1000.0, u), 1624.94, max_relative = 1e-5);
     }
@@ -99,18 +90,10 @@ mod tests {
     #[test]
     fn stiffened_gas_internal_energy_round_trip() {
         let eos = water();
-        for &(rho, p) in &[
-            (1000.0, 1.0e5),
-            (1000.0, -1.0e8),
-            (1200.0, 2.0e9),
-            (800.0, 0.0),
-        ] {
+        for &(rho, p) in &[(1000.0, 1.0e5), (1000.0, -1.0e8), (1200.0, 2.0e9), (800.0, 0.0)] {
             let u = eos.internal_energy(rho, p).unwrap();
             let scale = p.abs().max(eos.p_inf);
-            assert!(
-                (eos.pressure(rho, u) - p).abs() / scale < 1e-9,
-                "rho {rho} p {p}"
-            );
+            assert!((eos.pressure(rho, u) - p).abs() / scale < 1e-9, "rho {rho} p {p}");
         }
         // p < -γ p∞ needs u < 0.
         assert!(matches!(

@@ -154,8 +154,8 @@ impl Tillotson {
         }
         let w2 = omega * omega;
         let r0_r2 = self.rho0 / (rho * rho);
-        let dx_drho = self.b * u * (3.0 * omega - 2.0) / w2
-            + self.big_a * exp_beta * (1.0 / self.rho0 + self.beta * mu * r0_r2);
+        let dx_drho =
+            self.b * u * (3.0 * omega - 2.0) / w2 + self.big_a * exp_beta * (1.0 / self.rho0 + self.beta * mu * r0_r2);
         Derivs {
             p,
             dp_drho: self.a * u + exp_alpha * (dx_drho + 2.0 * self.alpha * nu * x * r0_r2),
@@ -184,9 +184,7 @@ impl Tillotson {
                     p,
                     dp_drho: w * e.dp_drho + (1.0 - w) * c.dp_drho,
                     // ∂w/∂u = 1/(E_cv − E_iv).
-                    dp_du: w * e.dp_du
-                        + (1.0 - w) * c.dp_du
-                        + (e.p - c.p) / (self.e_cv - self.e_iv),
+                    dp_du: w * e.dp_du + (1.0 - w) * c.dp_du + (e.p - c.p) / (self.e_cv - self.e_iv),
                 }
             }
         }
@@ -207,9 +205,7 @@ impl Tillotson {
     /// Sum of the magnitudes of the terms of `P_c`: the size of its rounding error.
     fn pressure_scale(&self, rho: f64, u: f64) -> f64 {
         let mu = rho / self.rho0 - 1.0;
-        rho * u.abs() * (self.a.abs() + self.b.abs())
-            + self.big_a.abs() * mu.abs()
-            + self.big_b.abs() * mu * mu
+        rho * u.abs() * (self.a.abs() + self.b.abs()) + self.big_a.abs() * mu.abs() + self.big_b.abs() * mu * mu
     }
 }
 
@@ -315,17 +311,12 @@ impl EquationOfState for Tillotson {
             } else {
                 0.5 * (lo + hi)
             };
-            let converged = (next - u).abs() <= 4.0 * f64::EPSILON * u.abs()
-                || hi - lo <= 4.0 * f64::EPSILON * hi;
+            let converged = (next - u).abs() <= 4.0 * f64::EPSILON * u.abs() || hi - lo <= 4.0 * f64::EPSILON * hi;
             u = next;
             if converged {
                 let r = self.pressure(rho, u) - p;
                 let tol = 1e-10 * (p.abs() + self.pressure_scale(rho, u));
-                return if r.abs() <= tol {
-                    Ok(u)
-                } else {
-                    Err(no_solution)
-                };
+                return if r.abs() <= tol { Ok(u) } else { Err(no_solution) };
             }
         }
         Err(EosError::NotConverged {
@@ -387,16 +378,8 @@ mod tests {
         assert_relative_eq!(c0, (75.2e9_f64 / 2700.0).sqrt(), max_relative = 1e-12);
         assert_relative_eq!(c0, 5277.485, max_relative = 1e-6);
         // Independent evaluations of the formulas (double precision).
-        assert_relative_eq!(
-            al.pressure(3000.0, 1.0e6),
-            14_866_286_309.258_2,
-            max_relative = 1e-12
-        );
-        assert_relative_eq!(
-            al.pressure(2000.0, 8.0e6),
-            4_230_172_253.385_513,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(al.pressure(3000.0, 1.0e6), 14_866_286_309.258_2, max_relative = 1e-12);
+        assert_relative_eq!(al.pressure(2000.0, 8.0e6), 4_230_172_253.385_513, max_relative = 1e-12);
     }
 
     #[test]
@@ -488,14 +471,8 @@ mod tests {
                     assert!(jump < 1e-9, "eta {eta}, u {e}: jump {jump}");
                 }
                 assert_eq!(eos.branch(rho, eos.e_iv * (1.0 - d)), Branch::Compressed);
-                assert!(matches!(
-                    eos.branch(rho, eos.e_iv * (1.0 + d)),
-                    Branch::Hybrid(_)
-                ));
-                assert!(matches!(
-                    eos.branch(rho, eos.e_cv * (1.0 - d)),
-                    Branch::Hybrid(_)
-                ));
+                assert!(matches!(eos.branch(rho, eos.e_iv * (1.0 + d)), Branch::Hybrid(_)));
+                assert!(matches!(eos.branch(rho, eos.e_cv * (1.0 - d)), Branch::Hybrid(_)));
                 assert_eq!(eos.branch(rho, eos.e_cv * (1.0 + d)), Branch::Expanded);
             }
         }
@@ -524,13 +501,7 @@ mod tests {
             assert_eq!(cut.pressure_and_sound_speed(rho, u), (0.0, 0.01 * c0));
         }
         // Not cut: hot, above η_cut (tension kept), compressed.
-        for &(eta, u) in &[
-            (0.85, 2.0e7),
-            (0.5, 1.4e7),
-            (0.95, 0.0),
-            (0.95, 5.0e6),
-            (1.2, 0.0),
-        ] {
+        for &(eta, u) in &[(0.85, 2.0e7), (0.5, 1.4e7), (0.95, 0.0), (0.95, 5.0e6), (1.2, 0.0)] {
             let rho = eta * 2700.0;
             let p = allow.pressure(rho, u);
             assert!(p.abs() > 1e8, "eta {eta} u {u}");
@@ -541,11 +512,7 @@ mod tests {
             );
         }
         // η = 0.95, u = 0: P = Aμ + Bμ² = −3.5975e9 Pa survives the cut.
-        assert_relative_eq!(
-            cut.pressure(0.95 * 2700.0, 0.0),
-            -3.5975e9,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(cut.pressure(0.95 * 2700.0, 0.0), -3.5975e9, max_relative = 1e-12);
         // Melosh's 0.8 leaves η = 0.85 in tension.
         let melosh = Tillotson {
             tension: Tension::Cut { eta_cut: 0.8 },
@@ -607,10 +574,7 @@ mod tests {
         };
         assert_eq!(floored.sound_speed(rho, 0.0), 52.77);
         // Above the floor the floor does nothing.
-        assert_eq!(
-            floored.sound_speed(2700.0, 0.0),
-            al.sound_speed(2700.0, 0.0)
-        );
+        assert_eq!(floored.sound_speed(2700.0, 0.0), al.sound_speed(2700.0, 0.0));
     }
 
     #[test]
@@ -637,10 +601,7 @@ mod tests {
                 rel_diff(p_inv, p) < 1e-9 || p == p_inv,
                 "rho {rho} u {u}: {p} vs {p_inv}"
             );
-            assert!(
-                (u_inv - u).abs() <= 1e-6 * u.max(1.0),
-                "rho {rho}: u {u} vs {u_inv}"
-            );
+            assert!((u_inv - u).abs() <= 1e-6 * u.max(1.0), "rho {rho}: u {u} vs {u_inv}");
         }
         // Below the cold curve at 3000 kg/m³ (P(ρ, 0) = 9.16e9 Pa): no u >= 0.
         let err = aluminium().internal_energy(3000.0, 1.0e9).unwrap_err();

@@ -83,10 +83,7 @@ fn assert_rel(actual: f64, expected: f64, tol: f64, what: &str) {
 
 fn check_normalisation<K: Kernel<D>, const D: usize>() {
     let h = 0.7;
-    let m0 = integrate(
-        |r| surface(D) * r.powi(D as i32 - 1) * K::w(r, h),
-        K::support(h),
-    );
+    let m0 = integrate(|r| surface(D) * r.powi(D as i32 - 1) * K::w(r, h), K::support(h));
     let what = format!("∫W d^Dr for {:?} in {D}D", K::KIND);
     assert!((m0 - 1.0).abs() < 1e-6, "{what}: {m0}");
 }
@@ -123,12 +120,7 @@ fn check_dw_dh<K: Kernel<D>, const D: usize>() {
         assert_rel(K::dw_dh(r, h), fd, 1e-6, &what);
     }
     // At the origin ∂W/∂h = −D W/h exactly.
-    assert_rel(
-        K::dw_dh(0.0, h),
-        -(D as f64) * K::w(0.0, h) / h,
-        1e-14,
-        "∂W/∂h(0)",
-    );
+    assert_rel(K::dw_dh(0.0, h), -(D as f64) * K::w(0.0, h) / h, 1e-14, "∂W/∂h(0)");
 }
 
 #[test]
@@ -217,25 +209,14 @@ fn check_continuity_and_support<K: Kernel<D>, const D: usize>() {
         let (wb, db) = K::shape(b);
         assert!((wl - wr).abs() < 1e-8, "{name}: w jumps at x = {b}");
         assert!((dl - dr).abs() < 1e-8, "{name}: dw/dx jumps at x = {b}");
-        assert!(
-            (wl - wb).abs() < 1e-8 && (dl - db).abs() < 1e-8,
-            "{name}: x = {b}"
-        );
+        assert!((wl - wb).abs() < 1e-8 && (dl - db).abs() < 1e-8, "{name}: x = {b}");
     }
     // Smooth approach to zero at the edge of the support.
     let (w_edge, dw_edge) = K::shape(1.0 - 1e-9);
-    assert!(
-        w_edge.abs() < 1e-20 && dw_edge.abs() < 1e-12,
-        "{name}: edge"
-    );
+    assert!(w_edge.abs() < 1e-20 && dw_edge.abs() < 1e-12, "{name}: edge");
     assert_eq!(K::shape(1.0), (0.0, 0.0), "{name}: shape(1)");
     let h = 0.8;
-    for r in [
-        K::support(h),
-        1.000001 * K::support(h),
-        1.5 * K::support(h),
-        10.0,
-    ] {
+    for r in [K::support(h), 1.000001 * K::support(h), 1.5 * K::support(h), 10.0] {
         assert_eq!(K::w(r, h), 0.0, "{name}: W({r})");
         assert_eq!(K::dw_dr(r, h), 0.0, "{name}: ∂W/∂r({r})");
         assert_eq!(K::dw_dh(r, h), 0.0, "{name}: ∂W/∂h({r})");
@@ -303,12 +284,7 @@ fn neighbour_number_cubic_3d_and_inverse() {
     let n = KernelKind::CubicSpline.neighbours_for_eta(1.2348, 3);
     assert!((n / 48.0 - 1.0).abs() < 0.01, "N = {n}");
     let n2d = KernelKind::WendlandC2.neighbours_for_eta(1.5, 2);
-    assert_rel(
-        n2d,
-        PI * (1.8973665961010275 * 1.5_f64).powi(2),
-        1e-14,
-        "2D N",
-    );
+    assert_rel(n2d, PI * (1.8973665961010275 * 1.5_f64).powi(2), 1e-14, "2D N");
     for kind in KernelKind::ALL {
         for dim in 1..=3 {
             for eta in [0.8, 1.2348, 1.7, 2.5] {

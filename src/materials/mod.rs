@@ -26,8 +26,7 @@ const LIBRARY: &str = include_str!("library.ron");
 /// All presets, parsed once.
 pub fn presets() -> &'static [Preset] {
     static PRESETS: OnceLock<Vec<Preset>> = OnceLock::new();
-    PRESETS
-        .get_or_init(|| ron::from_str(LIBRARY).expect("the built-in material library is valid RON"))
+    PRESETS.get_or_init(|| ron::from_str(LIBRARY).expect("the built-in material library is valid RON"))
 }
 
 pub fn preset(name: &str) -> Option<&'static Preset> {

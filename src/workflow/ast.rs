@@ -52,19 +52,13 @@ pub enum ValueKind {
     /// `5`, `1/64`, `5 km/s`.
     Number { value: f64, unit: Option<UnitExpr> },
     /// `(0, -9.81) m/s2`; items are usually numbers.
-    Tuple {
-        items: Vec<Value>,
-        unit: Option<UnitExpr>,
-    },
+    Tuple { items: Vec<Value>, unit: Option<UnitExpr> },
     /// `[ssph, disph]`.
     List(Vec<Value>),
     /// `"sod_1d"`.
     Str(String),
     /// `disph`, `on`, or a word with a string argument: `preset "aluminium"`.
-    Word {
-        word: String,
-        arg: Option<Spanned<String>>,
-    },
+    Word { word: String, arg: Option<Spanned<String>> },
 }
 
 #[derive(Clone, Debug, PartialEq)]

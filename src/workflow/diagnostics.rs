@@ -131,14 +131,17 @@ fn snippet(out: &mut String, sources: &SourceMap, span: Span) {
 }
 
 /// Closest candidate by edit distance, for "did you mean ...?" hints.
-pub fn did_you_mean<'a>(
-    word: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<&'a str> {
+pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
-        let d = edit_distance(&word.to_lowercase(), &c.to_lowercase());
-        let limit = (c.len().max(word.len()) / 3).max(1);
+        let (w, lc) = (word.to_lowercase(), c.to_lowercase());
+        // An abbreviation (`sim` for `simulation`) is as good as one typo.
+        let d = if w.len() >= 3 && lc.starts_with(&w) {
+            1
+        } else {
+            edit_distance(&w, &lc)
+        };
+        let limit = c.len().max(word.len()).div_ceil(3);
         if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }
@@ -172,6 +175,7 @@ mod tests {
         assert_eq!(did_you_mean("densty", keys), Some("density"));
         assert_eq!(did_you_mean("presure", keys), Some("pressure"));
         assert_eq!(did_you_mean("colour", keys), None);
+        assert_eq!(did_you_mean("internal", keys), Some("internal_energy"));
         assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
 

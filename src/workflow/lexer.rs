@@ -174,21 +174,14 @@ pub fn lex(text: &str, source: SourceId, diags: &mut Diagnostics) -> Vec<Token> 
                     }
                     // `1.5.2` or `3x`: a number glued to more characters.
                     if r.starts_with(|c: char| is_ident_char(c) || c == '.') {
-                        let glued = r
-                            .find(|c: char| !(is_ident_char(c) || c == '.'))
-                            .unwrap_or(r.len());
+                        let glued = r.find(|c: char| !(is_ident_char(c) || c == '.')).unwrap_or(r.len());
                         let bad = Span::new(source, start, offset(r) + glued);
                         diags.push(
                             Diagnostic::error(
                                 bad,
-                                format!(
-                                    "malformed number `{}`",
-                                    &rest[..offset(r) + glued - start]
-                                ),
+                                format!("malformed number `{}`", &rest[..offset(r) + glued - start]),
                             )
-                            .with_hint(
-                                "separate a unit from its number with a space, e.g. `5 km/s`",
-                            ),
+                            .with_hint("separate a unit from its number with a space, e.g. `5 km/s`"),
                         );
                         rest = &r[glued..];
                     } else {

@@ -68,10 +68,7 @@ pub fn load_bytes(name: &str, bytes: &[u8], overrides: &[String]) -> Result<Work
             diags.push(
                 Diagnostic::error(
                     Span::new(id, valid, valid),
-                    format!(
-                        "the file is not UTF-8 text (invalid byte 0x{:02X})",
-                        bytes[valid]
-                    ),
+                    format!("the file is not UTF-8 text (invalid byte 0x{:02X})", bytes[valid]),
                 )
                 .with_hint("workflows are plain text files; is this the right file?"),
             );

@@ -52,13 +52,10 @@ pub fn apply(doc: &mut Document, text: &str, sources: &mut SourceMap, diags: &mu
         ));
         offset += seg.len() + 1;
     }
-    if let Some(bad) = segments.iter().find(|s| {
-        s.value.is_empty()
-            || !s
-                .value
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_')
-    }) {
+    if let Some(bad) = segments
+        .iter()
+        .find(|s| s.value.is_empty() || !s.value.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+    {
         diags.push(
             Diagnostic::error(
                 bad.span,
@@ -74,17 +71,11 @@ pub fn apply(doc: &mut Document, text: &str, sources: &mut SourceMap, diags: &mu
 fn set(doc: &mut Document, path: &[Spanned<String>], value: Value, diags: &mut Diagnostics) {
     let top = &path[0];
     if !TOP_LEVEL.contains(&top.value.as_str()) {
-        let d = Diagnostic::error(
-            top.span,
-            format!("unknown block `{}` in override", top.value),
-        );
+        let d = Diagnostic::error(top.span, format!("unknown block `{}` in override", top.value));
         diags.push(
             match super::diagnostics::did_you_mean(&top.value, TOP_LEVEL.iter().copied()) {
                 Some(s) => d.with_hint(format!("did you mean `{s}`?")),
-                None => d.with_hint(format!(
-                    "overrides start with one of {}",
-                    TOP_LEVEL.join(", ")
-                )),
+                None => d.with_hint(format!("overrides start with one of {}", TOP_LEVEL.join(", "))),
             },
         );
         return;
@@ -98,11 +89,7 @@ fn set(doc: &mut Document, path: &[Spanned<String>], value: Value, diags: &mut D
             format!("e.g. `{}.KEY=VALUE`", top.value)
         };
         diags.push(
-            Diagnostic::error(
-                path.last().expect("non-empty").span,
-                "the override path names no key",
-            )
-            .with_hint(hint),
+            Diagnostic::error(path.last().expect("non-empty").span, "the override path names no key").with_hint(hint),
         );
         return;
     }

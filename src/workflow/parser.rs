@@ -37,9 +37,8 @@ pub fn parse(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnos
         if p.peek() == Some(&Tok::RBrace) {
             let span = p.tokens[p.pos].span;
             p.error(
-                Diagnostic::error(span, "unmatched `}`").with_hint(
-                    "this brace closes no block; remove it or add the `{` it belongs to",
-                ),
+                Diagnostic::error(span, "unmatched `}`")
+                    .with_hint("this brace closes no block; remove it or add the `{` it belongs to"),
             );
             p.pos += 1;
             continue;
@@ -52,12 +51,7 @@ pub fn parse(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnos
 }
 
 /// Parses one value on its own, as given to `--set key=VALUE`.
-pub fn parse_value(
-    tokens: &[Token],
-    source: SourceId,
-    len: usize,
-    diags: &mut Diagnostics,
-) -> Option<Value> {
+pub fn parse_value(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnostics) -> Option<Value> {
     let mut p = Parser {
         tokens,
         pos: 0,
@@ -97,8 +91,7 @@ impl Parser<'_> {
     }
 
     fn found(&self) -> String {
-        self.peek()
-            .map_or("the end of the file".into(), Tok::describe)
+        self.peek().map_or("the end of the file".into(), Tok::describe)
     }
 
     /// Skips one token, or a whole bracketed group starting at it.
@@ -125,7 +118,9 @@ impl Parser<'_> {
             let span = self.span_here();
             let msg = format!("expected a key, found {}", self.found());
             let hint = match self.peek() {
-                Some(Tok::Number(_)) => "a value must follow its key on the same entry, e.g. `density 2700`; is a unit misspelled?",
+                Some(Tok::Number(_)) => {
+                    "a value must follow its key on the same entry, e.g. `density 2700`; is a unit misspelled?"
+                }
                 Some(Tok::LBrace) => "a block must follow a key, e.g. `viscosity { alpha 1.0 }`",
                 _ => "entries have the form `key value` or `key { ... }`",
             };
@@ -146,9 +141,8 @@ impl Parser<'_> {
         };
         if value.is_none() && block.is_none() {
             self.error(
-                Diagnostic::error(key.span, format!("`{}` has no value", key.value)).with_hint(
-                    format!("write `{} VALUE` or `{} {{ ... }}`", key.value, key.value),
-                ),
+                Diagnostic::error(key.span, format!("`{}` has no value", key.value))
+                    .with_hint(format!("write `{} VALUE` or `{} {{ ... }}`", key.value, key.value)),
             );
         }
         Some(Entry { key, value, block })
@@ -285,10 +279,7 @@ impl Parser<'_> {
                 self.error(
                     Diagnostic::error(
                         open,
-                        format!(
-                            "unclosed `{}`",
-                            if close == Tok::RParen { '(' } else { '[' }
-                        ),
+                        format!("unclosed `{}`", if close == Tok::RParen { '(' } else { '[' }),
                     )
                     .with_hint(format!("add the missing {}", close.describe())),
                 );
@@ -299,11 +290,7 @@ impl Parser<'_> {
                 Some(Tok::Comma) => self.pos += 1,
                 Some(t) if *t == close => {}
                 _ => {
-                    let msg = format!(
-                        "expected `,` or {}, found {}",
-                        close.describe(),
-                        self.found()
-                    );
+                    let msg = format!("expected `,` or {}, found {}", close.describe(), self.found());
                     self.error(Diagnostic::error(self.span_here(), msg));
                     // Skip to the closing bracket so the rest of the file still parses.
                     while self.peek().is_some_and(|t| *t != close) {
@@ -351,17 +338,17 @@ impl Parser<'_> {
                 _ => None,
             }) else {
                 let span = self.tokens.get(self.pos + 1).map_or(self.end, |t| t.span);
-                let found = self
-                    .peek_at(1)
-                    .map_or("the end of the file".into(), Tok::describe);
+                let found = self.peek_at(1).map_or("the end of the file".into(), Tok::describe);
                 self.error(
-                    Diagnostic::error(
-                        span,
-                        format!("expected a unit after `/` or `*`, found {found}"),
-                    )
-                    .with_hint(format!("known units: {}", units::known_symbols())),
+                    Diagnostic::error(span, format!("expected a unit after `/` or `*`, found {found}"))
+                        .with_hint(format!("known units: {}", units::known_symbols())),
                 );
-                self.pos += 1;
+                // Skip the operator and the word that is not a unit.
+                self.pos += if matches!(self.peek_at(1), Some(Tok::Ident(_))) {
+                    2
+                } else {
+                    1
+                };
                 return None;
             };
             self.pos += 2;
@@ -466,9 +453,7 @@ mod tests {
             }
             k => panic!("{k:?}"),
         }
-        assert!(
-            matches!(&d.entries[4].value.as_ref().unwrap().kind, ValueKind::List(l) if l.len() == 2)
-        );
+        assert!(matches!(&d.entries[4].value.as_ref().unwrap().kind, ValueKind::List(l) if l.len() == 2));
     }
 
     #[test]

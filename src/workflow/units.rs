@@ -44,12 +44,7 @@ impl Dim {
     }
 
     fn pow(self, p: i8) -> Dim {
-        Dim::new(
-            self.length * p,
-            self.mass * p,
-            self.time * p,
-            self.temperature * p,
-        )
+        Dim::new(self.length * p, self.mass * p, self.time * p, self.temperature * p)
     }
 
     /// A name and an example for messages, e.g. "a velocity (e.g. `5 km/s`)".

@@ -49,10 +49,7 @@ fn resolve(
         let ValueKind::Word { word, arg: None } = &v.kind else {
             diags.push(Diagnostic::error(
                 v.span,
-                format!(
-                    "`material` expects the name of a material, found {}",
-                    v.describe()
-                ),
+                format!("`material` expects the name of a material, found {}", v.describe()),
             ));
             return None;
         };
@@ -60,15 +57,10 @@ fn resolve(
             Some(i) => Some(i),
             None => {
                 let names: Vec<&str> = materials.iter().map(|(n, _)| n.as_str()).collect();
-                let d = Diagnostic::error(
-                    v.span,
-                    format!("{context} uses undefined material `{word}`"),
-                );
+                let d = Diagnostic::error(v.span, format!("{context} uses undefined material `{word}`"));
                 diags.push(match did_you_mean(word, names.iter().copied()) {
                     Some(s) => d.with_hint(format!("did you mean `{s}`?")),
-                    None if names.is_empty() => {
-                        d.with_hint("define it with `material NAME { eos ... }`")
-                    }
+                    None if names.is_empty() => d.with_hint("define it with `material NAME { eos ... }`"),
                     None => d.with_hint(format!("defined materials: {}", names.join(", "))),
                 });
                 None
@@ -103,9 +95,7 @@ fn resolve(
             None
         }
         (Some(p), None) => reader::quantity(p, Dim::PRESSURE, diags).map(Thermal::Pressure),
-        (None, Some(u)) => {
-            reader::non_negative(u, Dim::SPECIFIC_ENERGY, diags).map(Thermal::InternalEnergy)
-        }
+        (None, Some(u)) => reader::non_negative(u, Dim::SPECIFIC_ENERGY, diags).map(Thermal::InternalEnergy),
         (None, None) => match eos {
             Some(eos) if eos.reference_density().is_some() => Some(Thermal::InternalEnergy(0.0)),
             Some(eos) => {
@@ -125,9 +115,7 @@ fn resolve(
         },
     };
     // The EOS must reach the requested pressure at the requested density.
-    if let (Some(eos), Some(rho), Some(Thermal::Pressure(p)), Some(pe)) =
-        (eos, density, thermal, pressure_e)
-    {
+    if let (Some(eos), Some(rho), Some(Thermal::Pressure(p)), Some(pe)) = (eos, density, thermal, pressure_e) {
         if let Err(err) = eos.internal_energy(rho, p) {
             diags.push(Diagnostic::error(
                 pe.value.as_ref().expect("read").span,
@@ -155,16 +143,17 @@ fn resolve(
                 region_e.expect("resolved").span(),
                 format!("{context} fills an unbounded half-space"),
             )
-            .with_hint(
-                "give the simulation domain `min` and `max`: the half-space is clipped to it",
-            ),
+            .with_hint("give the simulation domain `min` and `max`: the half-space is clipped to it"),
         );
         return None;
     }
     if n < 1.0 {
         diags.push(
-            Diagnostic::error(lattice_e.expect("resolved").span(), format!("{context} holds no particles: its lattice spacing is too coarse for its region"))
-                .with_hint("reduce `spacing` or enlarge the region"),
+            Diagnostic::error(
+                lattice_e.expect("resolved").span(),
+                format!("{context} holds no particles: its lattice spacing is too coarse for its region"),
+            )
+            .with_hint("reduce `spacing` or enlarge the region"),
         );
         return None;
     }
@@ -188,9 +177,7 @@ fn region(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Region> {
             let hi_e = r.require("max", "(...)", diags);
             let hi = hi_e.and_then(|x| reader::vector(x, Dim::LENGTH, dim, diags));
             match (lo, hi) {
-                (Some(lo), Some(hi)) if (0..dim).all(|a| lo[a] < hi[a]) => {
-                    Some(Region::Box { min: lo, max: hi })
-                }
+                (Some(lo), Some(hi)) if (0..dim).all(|a| lo[a] < hi[a]) => Some(Region::Box { min: lo, max: hi }),
                 (Some(_), Some(_)) => {
                     diags.push(Diagnostic::error(
                         hi_e.expect("read").span(),
@@ -242,10 +229,7 @@ fn region(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Region> {
             let n = n_e
                 .and_then(|x| reader::vector(x, Dim::NONE, dim, diags))
                 .and_then(|a| unit_vector(a, n_e.expect("read"), diags));
-            Some(Region::Halfspace {
-                point: p?,
-                normal: n?,
-            })
+            Some(Region::Halfspace { point: p?, normal: n? })
         }
     };
     r.finish(diags);
@@ -275,9 +259,7 @@ fn lattice(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Lattice> {
     r.finish(diags);
     let s = s?;
     let spacing = match s.value.as_ref().map(|v| &v.kind) {
-        Some(ValueKind::Tuple { .. }) if kind == LatticeKind::Cubic => {
-            reader::vector(s, Dim::LENGTH, dim, diags)?
-        }
+        Some(ValueKind::Tuple { .. }) if kind == LatticeKind::Cubic => reader::vector(s, Dim::LENGTH, dim, diags)?,
         _ => vec![reader::quantity(s, Dim::LENGTH, diags)?; dim],
     };
     if spacing.iter().any(|&x| x <= 0.0) {

@@ -8,13 +8,7 @@ use crate::workflow::ast::{Block, Entry, ValueKind};
 use crate::workflow::diagnostics::{did_you_mean, Diagnostic, Diagnostics};
 use crate::workflow::units::Dim;
 
-const EOS_KINDS: &[&str] = &[
-    "ideal_gas",
-    "tillotson",
-    "stiffened_gas",
-    "murnaghan",
-    "preset",
-];
+const EOS_KINDS: &[&str] = &["ideal_gas", "tillotson", "stiffened_gas", "murnaghan", "preset"];
 
 /// Default η below which cold expanded Tillotson states carry no tension
 /// (Melosh 1989).
@@ -35,10 +29,7 @@ fn resolve(name: &str, e: &Entry, diags: &mut Diagnostics) -> Option<Material> {
     r.finish(diags);
     let eos_e = eos_e?;
     let kind = match eos_e.value.as_ref().map(|v| &v.kind) {
-        Some(ValueKind::Word {
-            word,
-            arg: Some(arg),
-        }) if word == "preset" => {
+        Some(ValueKind::Word { word, arg: Some(arg) }) if word == "preset" => {
             return preset(name, &arg.value, arg.span, eos_e.block.as_ref(), diags);
         }
         Some(ValueKind::Word { word, arg: None }) if word == "preset" => {
@@ -132,10 +123,7 @@ fn preset(
         let names = materials::preset_names();
         let d = Diagnostic::error(span, format!("unknown material preset \"{preset}\""));
         diags.push(match did_you_mean(preset, names.iter().copied()) {
-            Some(s) => d.with_hint(format!(
-                "did you mean \"{s}\"? the library has {}",
-                names.join(", ")
-            )),
+            Some(s) => d.with_hint(format!("did you mean \"{s}\"? the library has {}", names.join(", "))),
             None => d.with_hint(format!("the library has {}", names.join(", "))),
         });
         return None;
@@ -175,11 +163,7 @@ fn preset(
 }
 
 /// The Tillotson keys; with `base` (a preset) every key is optional.
-fn tillotson(
-    base: Option<&Tillotson>,
-    r: &mut BlockReader,
-    diags: &mut Diagnostics,
-) -> Option<Tillotson> {
+fn tillotson(base: Option<&Tillotson>, r: &mut BlockReader, diags: &mut Diagnostics) -> Option<Tillotson> {
     let mut ok = true;
     let mut param = |r: &mut BlockReader,
                      key: &'static str,
@@ -202,46 +186,14 @@ fn tillotson(
         x.unwrap_or(f64::NAN)
     };
     let b = base;
-    let rho0 = param(
-        r,
-        "rho0",
-        Dim::DENSITY,
-        "2700 kg/m3",
-        b.map(|b| b.rho0),
-        true,
-        diags,
-    );
-    let big_a = param(
-        r,
-        "A",
-        Dim::PRESSURE,
-        "75.2 GPa",
-        b.map(|b| b.big_a),
-        true,
-        diags,
-    );
-    let big_b = param(
-        r,
-        "B",
-        Dim::PRESSURE,
-        "65 GPa",
-        b.map(|b| b.big_b),
-        false,
-        diags,
-    );
+    let rho0 = param(r, "rho0", Dim::DENSITY, "2700 kg/m3", b.map(|b| b.rho0), true, diags);
+    let big_a = param(r, "A", Dim::PRESSURE, "75.2 GPa", b.map(|b| b.big_a), true, diags);
+    let big_b = param(r, "B", Dim::PRESSURE, "65 GPa", b.map(|b| b.big_b), false, diags);
     let a = param(r, "a", Dim::NONE, "0.5", b.map(|b| b.a), false, diags);
     let bb = param(r, "b", Dim::NONE, "1.63", b.map(|b| b.b), false, diags);
     let alpha = param(r, "alpha", Dim::NONE, "5", b.map(|b| b.alpha), false, diags);
     let beta = param(r, "beta", Dim::NONE, "5", b.map(|b| b.beta), false, diags);
-    let e0 = param(
-        r,
-        "E0",
-        Dim::SPECIFIC_ENERGY,
-        "5 MJ/kg",
-        b.map(|b| b.e0),
-        true,
-        diags,
-    );
+    let e0 = param(r, "E0", Dim::SPECIFIC_ENERGY, "5 MJ/kg", b.map(|b| b.e0), true, diags);
     let e_iv = param(
         r,
         "E_iv",
@@ -257,8 +209,7 @@ fn tillotson(
         None if b.is_some() => b.map(|b| b.e_cv),
         None => {
             diags.push(
-                Diagnostic::error(r.span, format!("{} needs `E_cv`", r.context))
-                    .with_hint("add `E_cv 13.9 MJ/kg`"),
+                Diagnostic::error(r.span, format!("{} needs `E_cv`", r.context)).with_hint("add `E_cv 13.9 MJ/kg`"),
             );
             None
         }
@@ -314,11 +265,7 @@ fn tension(e: &Entry, diags: &mut Diagnostics) -> Option<Tension> {
         entries: Vec::new(),
         span: e.span(),
     };
-    let mut r = BlockReader::new(
-        e.block.as_ref().unwrap_or(&empty),
-        format!("`tension {kind}`"),
-        diags,
-    );
+    let mut r = BlockReader::new(e.block.as_ref().unwrap_or(&empty), format!("`tension {kind}`"), diags);
     let t = match kind {
         "none" => Some(Tension::Allow),
         "cut" => r

@@ -15,14 +15,7 @@ use crate::config::Config;
 use reader::block_name;
 
 /// Top-level blocks; `simulation`, `material`, `body` and `run` are required.
-pub const TOP_LEVEL: &[&str] = &[
-    "simulation",
-    "material",
-    "body",
-    "run",
-    "output",
-    "checkpoint",
-];
+pub const TOP_LEVEL: &[&str] = &["simulation", "material", "body", "run", "output", "checkpoint"];
 
 /// Top-level entries grouped by kind.
 #[derive(Default)]
@@ -87,10 +80,9 @@ fn group<'a>(doc: &'a Document, diags: &mut Diagnostics) -> Parts<'a> {
 /// about what is missing from it.
 pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<Config> {
     if doc.entries.is_empty() {
-        diags.push(
-            Diagnostic::error(whole, "the workflow is empty")
-                .with_hint("a workflow needs `simulation`, `material`, `body` and `run` blocks; see workflows/quickstart.ej"),
-        );
+        diags.push(Diagnostic::error(whole, "the workflow is empty").with_hint(
+            "a workflow needs `simulation`, `material`, `body` and `run` blocks; see workflows/quickstart.ej",
+        ));
         return None;
     }
     let errors_before = diags.len();
@@ -108,18 +100,10 @@ pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<C
         missing("simulation", "simulation \"name\" { dimensions 3 }", diags);
     }
     if parts.materials.is_empty() {
-        missing(
-            "material",
-            "material NAME { eos preset \"aluminium\" }",
-            diags,
-        );
+        missing("material", "material NAME { eos preset \"aluminium\" }", diags);
     }
     if parts.bodies.is_empty() {
-        missing(
-            "body",
-            "body NAME { material NAME region ... lattice ... }",
-            diags,
-        );
+        missing("body", "body NAME { material NAME region ... lattice ... }", diags);
     }
     if parts.run.is_none() {
         missing("run", "run { end_time 1.0 }", diags);

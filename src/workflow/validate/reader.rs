@@ -22,17 +22,11 @@ impl<'a> BlockReader<'a> {
     pub fn new(block: &'a Block, context: impl Into<String>, diags: &mut Diagnostics) -> Self {
         let context = context.into();
         for (i, e) in block.entries.iter().enumerate() {
-            if let Some(first) = block.entries[..i]
-                .iter()
-                .find(|f| f.key.value == e.key.value)
-            {
+            if let Some(first) = block.entries[..i].iter().find(|f| f.key.value == e.key.value) {
                 diags.push(
-                    Diagnostic::error(
-                        e.key.span,
-                        format!("duplicate key `{}` in {context}", e.key.value),
-                    )
-                    .with_note(first.key.span, "first set here")
-                    .with_hint("give each key once"),
+                    Diagnostic::error(e.key.span, format!("duplicate key `{}` in {context}", e.key.value))
+                        .with_note(first.key.span, "first set here")
+                        .with_hint("give each key once"),
                 );
             }
         }
@@ -54,12 +48,7 @@ impl<'a> BlockReader<'a> {
     }
 
     /// Like `get`, but reports the key as missing.
-    pub fn require(
-        &mut self,
-        key: &'static str,
-        what: &str,
-        diags: &mut Diagnostics,
-    ) -> Option<&'a Entry> {
+    pub fn require(&mut self, key: &'static str, what: &str, diags: &mut Diagnostics) -> Option<&'a Entry> {
         let e = self.get(key);
         if e.is_none() {
             diags.push(
@@ -76,10 +65,7 @@ impl<'a> BlockReader<'a> {
             if *used {
                 continue;
             }
-            let mut d = Diagnostic::error(
-                e.key.span,
-                format!("unknown key `{}` in {}", e.key.value, self.context),
-            );
+            let mut d = Diagnostic::error(e.key.span, format!("unknown key `{}` in {}", e.key.value, self.context));
             d = match did_you_mean(&e.key.value, self.known.iter().copied()) {
                 Some(s) => d.with_hint(format!("did you mean `{s}`?")),
                 None => d.with_hint(format!("known keys here: {}", self.known.join(", "))),
@@ -135,9 +121,7 @@ fn number_with_dim(v: &Value, dim: Dim, key: &str, diags: &mut Diagnostics) -> O
         );
         return None;
     };
-    let (factor, found) = unit
-        .as_ref()
-        .map_or((1.0, dim), |u| (u.unit.factor, u.unit.dim));
+    let (factor, found) = unit.as_ref().map_or((1.0, dim), |u| (u.unit.factor, u.unit.dim));
     if found != dim {
         let u = unit.as_ref().expect("only units can mismatch");
         diags.push(
@@ -169,10 +153,7 @@ fn dim_hint(dim: Dim) -> String {
     if dim == Dim::NONE {
         "write a plain number".into()
     } else {
-        format!(
-            "expected {}; a bare number is read in SI units",
-            dim.describe()
-        )
+        format!("expected {}; a bare number is read in SI units", dim.describe())
     }
 }
 
@@ -189,13 +170,7 @@ fn dim_example(dim: Dim) -> String {
 }
 
 /// Checks a condition on a number just read, e.g. positivity.
-pub fn check(
-    e: &Entry,
-    x: Option<f64>,
-    ok: fn(f64) -> bool,
-    must: &str,
-    diags: &mut Diagnostics,
-) -> Option<f64> {
+pub fn check(e: &Entry, x: Option<f64>, ok: fn(f64) -> bool, must: &str, diags: &mut Diagnostics) -> Option<f64> {
     let x = x?;
     if ok(x) {
         Some(x)
@@ -214,13 +189,7 @@ pub fn positive(e: &Entry, dim: Dim, diags: &mut Diagnostics) -> Option<f64> {
 }
 
 pub fn non_negative(e: &Entry, dim: Dim, diags: &mut Diagnostics) -> Option<f64> {
-    check(
-        e,
-        quantity(e, dim, diags),
-        |x| x >= 0.0,
-        "zero or positive",
-        diags,
-    )
+    check(e, quantity(e, dim, diags), |x| x >= 0.0, "zero or positive", diags)
 }
 
 /// A whole number ≥ `min`.
@@ -230,10 +199,7 @@ pub fn integer(e: &Entry, min: u64, diags: &mut Diagnostics) -> Option<u64> {
         let span = e.value.as_ref().map_or(e.key.span, |v| v.span);
         diags.push(Diagnostic::error(
             span,
-            format!(
-                "`{}` must be a whole number ≥ {min}, found {x}",
-                e.key.value
-            ),
+            format!("`{}` must be a whole number ≥ {min}, found {x}", e.key.value),
         ));
         return None;
     }
@@ -249,13 +215,7 @@ pub fn vector(e: &Entry, dim: Dim, n: usize, diags: &mut Diagnostics) -> Option<
     vector_value(v, &e.key.value, dim, n, diags)
 }
 
-pub fn vector_value(
-    v: &Value,
-    key: &str,
-    dim: Dim,
-    n: usize,
-    diags: &mut Diagnostics,
-) -> Option<Vec<f64>> {
+pub fn vector_value(v: &Value, key: &str, dim: Dim, n: usize, diags: &mut Diagnostics) -> Option<Vec<f64>> {
     match &v.kind {
         ValueKind::Number { .. } if n == 1 => number_with_dim(v, dim, key, diags).map(|x| vec![x]),
         ValueKind::Tuple { items, unit } => {
@@ -269,16 +229,11 @@ pub fn vector_value(
                             items.len()
                         ),
                     )
-                    .with_hint(format!(
-                        "write ({})",
-                        vec!["x", "y", "z"][..n.min(3)].join(", ")
-                    )),
+                    .with_hint(format!("write ({})", vec!["x", "y", "z"][..n.min(3)].join(", "))),
                 );
                 return None;
             }
-            let (factor, found) = unit
-                .as_ref()
-                .map_or((1.0, dim), |u| (u.unit.factor, u.unit.dim));
+            let (factor, found) = unit.as_ref().map_or((1.0, dim), |u| (u.unit.factor, u.unit.dim));
             if found != dim {
                 let u = unit.as_ref().expect("only units can mismatch");
                 diags.push(
@@ -302,21 +257,15 @@ pub fn vector_value(
                     ValueKind::Number { value, unit: None } => out.push(value * factor),
                     ValueKind::Number { unit: Some(u), .. } => {
                         diags.push(
-                            Diagnostic::error(
-                                u.span,
-                                "a unit goes after the closing parenthesis of a vector",
-                            )
-                            .with_hint("e.g. `(0, -9.81) m/s2`"),
+                            Diagnostic::error(u.span, "a unit goes after the closing parenthesis of a vector")
+                                .with_hint("e.g. `(0, -9.81) m/s2`"),
                         );
                         ok = false;
                     }
                     _ => {
                         diags.push(Diagnostic::error(
                             item.span,
-                            format!(
-                                "vector components must be numbers, found {}",
-                                item.describe()
-                            ),
+                            format!("vector components must be numbers, found {}", item.describe()),
                         ));
                         ok = false;
                     }
@@ -326,19 +275,17 @@ pub fn vector_value(
         }
         _ => {
             diags.push(
-                Diagnostic::error(
-                    v.span,
-                    format!("`{key}` expects a vector, found {}", v.describe()),
-                )
-                .with_hint(format!(
-                    "write ({}){}",
-                    vec!["0.0"; n.max(1)].join(", "),
-                    if dim == Dim::NONE {
-                        String::new()
-                    } else {
-                        format!(" with a unit for {}", dim.describe_short())
-                    }
-                )),
+                Diagnostic::error(v.span, format!("`{key}` expects a vector, found {}", v.describe())).with_hint(
+                    format!(
+                        "write ({}){}",
+                        vec!["0.0"; n.max(1)].join(", "),
+                        if dim == Dim::NONE {
+                            String::new()
+                        } else {
+                            format!(" with a unit for {}", dim.describe_short())
+                        }
+                    ),
+                ),
             );
             None
         }
@@ -351,21 +298,13 @@ pub fn word<'e>(e: &'e Entry, allowed: &[&str], diags: &mut Diagnostics) -> Opti
     word_value(v, &e.key.value, allowed, diags)
 }
 
-pub fn word_value<'v>(
-    v: &'v Value,
-    key: &str,
-    allowed: &[&str],
-    diags: &mut Diagnostics,
-) -> Option<&'v str> {
+pub fn word_value<'v>(v: &'v Value, key: &str, allowed: &[&str], diags: &mut Diagnostics) -> Option<&'v str> {
     match &v.kind {
         ValueKind::Word { word, arg: None } if allowed.contains(&word.as_str()) => Some(word),
         ValueKind::Word { word, arg: None } => {
             let mut d = Diagnostic::error(v.span, format!("unknown `{key}` value `{word}`"));
             d = match did_you_mean(word, allowed.iter().copied()) {
-                Some(s) => d.with_hint(format!(
-                    "did you mean `{s}`? allowed: {}",
-                    allowed.join(", ")
-                )),
+                Some(s) => d.with_hint(format!("did you mean `{s}`? allowed: {}", allowed.join(", "))),
                 None => d.with_hint(format!("allowed: {}", allowed.join(", "))),
             };
             diags.push(d);
@@ -374,11 +313,7 @@ pub fn word_value<'v>(
         _ => {
             diags.push(Diagnostic::error(
                 v.span,
-                format!(
-                    "`{key}` expects one of {}, found {}",
-                    allowed.join(", "),
-                    v.describe()
-                ),
+                format!("`{key}` expects one of {}, found {}", allowed.join(", "), v.describe()),
             ));
             None
         }
@@ -402,11 +337,7 @@ pub fn string<'e>(e: &'e Entry, diags: &mut Diagnostics) -> Option<&'e str> {
             diags.push(
                 Diagnostic::error(
                     v.span,
-                    format!(
-                        "`{}` expects a quoted string, found {}",
-                        e.key.value,
-                        v.describe()
-                    ),
+                    format!("`{}` expects a quoted string, found {}", e.key.value, v.describe()),
                 )
                 .with_hint(format!("write `{} \"...\"`", e.key.value)),
             );
@@ -446,11 +377,8 @@ pub fn block<'e>(e: &'e Entry, example: &str, diags: &mut Diagnostics) -> Option
 pub fn no_value(e: &Entry, diags: &mut Diagnostics) {
     if let Some(v) = &e.value {
         diags.push(
-            Diagnostic::error(
-                v.span,
-                format!("`{}` takes a block, not a value", e.key.value),
-            )
-            .with_hint(format!("write `{} {{ ... }}`", e.key.value)),
+            Diagnostic::error(v.span, format!("`{}` takes a block, not a value", e.key.value))
+                .with_hint(format!("write `{} {{ ... }}`", e.key.value)),
         );
     }
 }

@@ -35,9 +35,7 @@ pub fn run(e: &Entry, diags: &mut Diagnostics) -> Option<Run> {
         )
     });
     let max_steps = r.get("max_steps").map(|x| reader::integer(x, 1, diags));
-    let dt_min = r
-        .get("dt_min")
-        .map(|x| reader::positive(x, Dim::TIME, diags));
+    let dt_min = r.get("dt_min").map(|x| reader::positive(x, Dim::TIME, diags));
     r.finish(diags);
     Some(Run {
         end_time: end_time?,
@@ -48,11 +46,7 @@ pub fn run(e: &Entry, diags: &mut Diagnostics) -> Option<Run> {
 }
 
 /// `every TIME` or `every_steps N`; `None` when neither is given.
-fn cadence<'e>(
-    r: &mut BlockReader<'e>,
-    context: &str,
-    diags: &mut Diagnostics,
-) -> Option<Option<(&'e Entry, bool)>> {
+fn cadence<'e>(r: &mut BlockReader<'e>, context: &str, diags: &mut Diagnostics) -> Option<Option<(&'e Entry, bool)>> {
     let every = r.get("every");
     let steps = r.get("every_steps");
     match (every, steps) {
@@ -117,11 +111,8 @@ fn fields(e: &Entry, diags: &mut Diagnostics) -> Option<Vec<String>> {
     let v = e.value.as_ref()?;
     let ValueKind::List(items) = &v.kind else {
         diags.push(
-            Diagnostic::error(
-                v.span,
-                format!("`fields` expects a list, found {}", v.describe()),
-            )
-            .with_hint("e.g. `fields [Density, Pressure]`"),
+            Diagnostic::error(v.span, format!("`fields` expects a list, found {}", v.describe()))
+                .with_hint("e.g. `fields [Density, Pressure]`"),
         );
         return None;
     };
@@ -148,10 +139,7 @@ fn fields(e: &Entry, diags: &mut Diagnostics) -> Option<Vec<String>> {
             });
             ok = false;
         } else if out.iter().any(|f| f == name) {
-            diags.push(Diagnostic::error(
-                item.span,
-                format!("field `{name}` is listed twice"),
-            ));
+            diags.push(Diagnostic::error(item.span, format!("field `{name}` is listed twice")));
             ok = false;
         } else {
             out.push(name.to_string());
@@ -176,9 +164,9 @@ pub fn checkpoint(e: Option<&Entry>, diags: &mut Diagnostics) -> Option<Checkpoi
         Some((x, true)) => reader::integer(x, 1, diags).map(CheckpointCadence::Steps),
         None => Some(default),
     });
-    let keep = r.get("keep").map_or(Some(CHECKPOINT_KEEP as u64), |k| {
-        reader::integer(k, 1, diags)
-    });
+    let keep = r
+        .get("keep")
+        .map_or(Some(CHECKPOINT_KEEP as u64), |k| reader::integer(k, 1, diags));
     let keep = keep.and_then(|k| u32::try_from(k).ok());
     let dir = dir(&mut r, diags);
     r.finish(diags);

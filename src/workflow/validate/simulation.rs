@@ -50,9 +50,7 @@ pub fn resolve(e: &Entry, diags: &mut Diagnostics) -> Option<Simulation> {
                 None
             }
         });
-    let scheme = r
-        .get("scheme")
-        .map_or(Some(Scheme::Ssph), |s| scheme(s, diags));
+    let scheme = r.get("scheme").map_or(Some(Scheme::Ssph), |s| scheme(s, diags));
     let kernel = r.get("kernel").map_or(
         Some(KernelConfig {
             kind: KernelKind::CubicSpline,
@@ -145,12 +143,8 @@ fn kernel(e: &Entry, diags: &mut Diagnostics) -> Option<KernelConfig> {
                 reader::conflict(a, b, "`kernel`", diags);
                 smoothing = None;
             }
-            (Some(eta), None) => {
-                smoothing = reader::positive(eta, Dim::NONE, diags).map(Smoothing::Eta)
-            }
-            (None, Some(n)) => {
-                smoothing = reader::positive(n, Dim::NONE, diags).map(Smoothing::Neighbours)
-            }
+            (Some(eta), None) => smoothing = reader::positive(eta, Dim::NONE, diags).map(Smoothing::Eta),
+            (None, Some(n)) => smoothing = reader::positive(n, Dim::NONE, diags).map(Smoothing::Neighbours),
             (None, None) => {}
         }
         let lo = r.get("h_min");
@@ -160,11 +154,8 @@ fn kernel(e: &Entry, diags: &mut Diagnostics) -> Option<KernelConfig> {
         if let (Some(a), Some(b), Some(lo), Some(hi)) = (h_min, h_max, lo, hi) {
             if a >= b {
                 diags.push(
-                    Diagnostic::error(
-                        hi.key.span,
-                        format!("`h_max` ({b}) must exceed `h_min` ({a})"),
-                    )
-                    .with_note(lo.key.span, "`h_min` is set here"),
+                    Diagnostic::error(hi.key.span, format!("`h_max` ({b}) must exceed `h_min` ({a})"))
+                        .with_note(lo.key.span, "`h_min` is set here"),
                 );
             }
         }
@@ -188,9 +179,7 @@ fn viscosity(e: &Entry, diags: &mut Diagnostics) -> Option<Viscosity> {
     let beta = r
         .get("beta")
         .map_or(Some(2.0), |b| reader::non_negative(b, Dim::NONE, diags));
-    let balsara = r
-        .get("balsara")
-        .map_or(Some(true), |b| reader::boolean(b, diags));
+    let balsara = r.get("balsara").map_or(Some(true), |b| reader::boolean(b, diags));
     r.finish(diags);
     Some(Viscosity {
         alpha: alpha?,
@@ -226,28 +215,28 @@ fn boundaries(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Vec<Boun
 
 fn domain(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Domain> {
     reader::no_value(e, diags);
-    let block = reader::block(
-        e,
-        "domain { min (0, 0) max (1, 1) boundary periodic }",
-        diags,
-    )?;
+    let block = reader::block(e, "domain { min (0, 0) max (1, 1) boundary periodic }", diags)?;
     let mut r = BlockReader::new(block, "`domain`", diags);
     let min_e = r.get("min");
     let max_e = r.get("max");
-    let boundary = r
-        .get("boundary")
-        .map_or(Some(vec![Boundary::Open; dim]), |b| {
-            reader::no_block(b, diags);
-            boundaries(b, dim, diags)
-        });
+    let boundary = r.get("boundary").map_or(Some(vec![Boundary::Open; dim]), |b| {
+        reader::no_block(b, diags);
+        boundaries(b, dim, diags)
+    });
     r.finish(diags);
     let min = min_e.map(|m| reader::vector(m, Dim::LENGTH, dim, diags));
     let max = max_e.map(|m| reader::vector(m, Dim::LENGTH, dim, diags));
     if let (Some(Some(lo)), Some(Some(hi)), Some(hi_e)) = (&min, &max, max_e) {
         if let Some(axis) = (0..dim).find(|&a| lo[a] >= hi[a]) {
             diags.push(
-                Diagnostic::error(hi_e.value.as_ref().expect("read").span, format!("domain `max` must exceed `min` on every axis; axis {axis} has min {} and max {}", lo[axis], hi[axis]))
-                    .with_note(min_e.expect("read").key.span, "`min` is set here"),
+                Diagnostic::error(
+                    hi_e.value.as_ref().expect("read").span,
+                    format!(
+                        "domain `max` must exceed `min` on every axis; axis {axis} has min {} and max {}",
+                        lo[axis], hi[axis]
+                    ),
+                )
+                .with_note(min_e.expect("read").key.span, "`min` is set here"),
             );
             return None;
         }
@@ -255,11 +244,8 @@ fn domain(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Domain> {
     let boundary = boundary?;
     if boundary.contains(&Boundary::Periodic) && (min_e.is_none() || max_e.is_none()) {
         diags.push(
-            Diagnostic::error(
-                block.span,
-                "periodic boundaries need the domain's `min` and `max`",
-            )
-            .with_hint("add `min (...)` and `max (...)` to `domain`"),
+            Diagnostic::error(block.span, "periodic boundaries need the domain's `min` and `max`")
+                .with_hint("add `min (...)` and `max (...)` to `domain`"),
         );
         return None;
     }

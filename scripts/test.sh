@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The test command: installs what is missing (scripts/setup.sh), checks
+# formatting and lints, runs the test suite with nextest (no MPI), then the
+# MPI tests when the `mpi` feature builds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need_setup=0
+command -v mpicc >/dev/null 2>&1 || need_setup=1
+pkg-config --exists hdf5 2>/dev/null || need_setup=1
+cargo nextest --version >/dev/null 2>&1 || need_setup=1
+if [ "$need_setup" = 1 ]; then
+  scripts/setup.sh
+fi
+
+echo "== format and lints"
+cargo fmt --all -- --check
+cargo clippy --locked --all-targets -- -D warnings
+
+echo "== tests"
+cargo nextest run --locked --no-fail-fast
+
+if ls tests/mpi_*.rs >/dev/null 2>&1; then
+  echo "== MPI tests"
+  if cargo build --locked --release --features mpio; then
+    cargo nextest run --locked --no-fail-fast --features mpio -E 'binary_id(/mpi_/)'
+  else
+    echo "the mpi feature does not build here: MPI tests not run" >&2
+    exit 1
+  fi
+fi
