@@ -1,5 +1,6 @@
 //! ejecta: Smoothed Particle Hydrodynamics for meteorite and planetary impacts.
 
+pub mod analysis;
 pub mod cli;
 pub mod config;
 pub mod eos;
