@@ -3,6 +3,7 @@
 pub mod cli;
 pub mod config;
 pub mod eos;
+pub mod io;
 pub mod kernel;
 pub mod materials;
 pub mod workflow;

@@ -1,0 +1,62 @@
+//! Atomic file replacement: write `<path>.tmp` in the same directory, fsync
+//! it, rename it over `path`, fsync the directory. A failure leaves `path`
+//! as it was and removes the temporary file.
+
+use std::ffi::OsString;
+use std::fs;
+use std::io::ErrorKind;
+use std::path::{Path, PathBuf};
+
+use super::error::IoErrorKind;
+
+/// `<path>.tmp`.
+pub(crate) fn tmp_path(path: &Path) -> PathBuf {
+    let mut name: OsString = path.as_os_str().to_owned();
+    name.push(".tmp");
+    PathBuf::from(name)
+}
+
+fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Runs `write` on the temporary path (an empty file already exists there),
+/// then moves the result into place durably.
+pub(crate) fn write_atomically<F>(path: &Path, write: F) -> Result<(), IoErrorKind>
+where
+    F: FnOnce(&Path) -> Result<(), IoErrorKind>,
+{
+    let dir = parent_dir(path);
+    fs::create_dir_all(dir)?;
+    let tmp = tmp_path(path);
+    // Creating it here gives the plain OS error (permissions, read-only
+    // file system) rather than an HDF5 error stack.
+    fs::File::create(&tmp)?;
+    let staged = write(&tmp).and_then(|()| {
+        fs::File::open(&tmp)?.sync_all()?;
+        fs::rename(&tmp, path)?;
+        Ok(())
+    });
+    if let Err(e) = staged {
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
+    }
+    sync_dir(dir)
+}
+
+fn sync_dir(dir: &Path) -> Result<(), IoErrorKind> {
+    match fs::File::open(dir).and_then(|d| d.sync_all()) {
+        Ok(()) => Ok(()),
+        // Some file systems cannot fsync a directory; the rename stands.
+        Err(e) if matches!(e.kind(), ErrorKind::InvalidInput | ErrorKind::Unsupported) => Ok(()),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// Writes a whole text file atomically.
+pub(crate) fn write_text_atomically(path: &Path, text: &str) -> Result<(), IoErrorKind> {
+    write_atomically(path, |tmp| Ok(fs::write(tmp, text)?))
+}

@@ -1,0 +1,19 @@
+//! Snapshot I/O: GADGET-layout HDF5 files (readable by h5py and yt's Gadget
+//! frontend) with an XDMF sidecar for ParaView. The engine hands over plain
+//! columns; this layer knows nothing of SPH. See `docs/snapshot-format.md`.
+
+mod atomic;
+pub mod error;
+mod h5;
+pub mod snapshot;
+pub mod xdmf;
+
+#[cfg(test)]
+mod tests;
+
+pub use error::{IoError, IoErrorKind};
+pub use snapshot::{
+    read_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField, Provenance, Snapshot,
+    SnapshotHeader,
+};
+pub use xdmf::xdmf_path;

@@ -1,0 +1,544 @@
+//! Snapshot files in the GADGET HDF5 layout (`docs/snapshot-format.md`):
+//! `/Header`, `/PartType0/<field>`, plus `/Units`, `/Materials` and
+//! `/Workflow` for provenance. SI units throughout.
+
+use std::collections::HashSet;
+use std::path::Path;
+
+use hdf5::plist::file_access::FileCloseDegree;
+use hdf5::plist::group_create::{AttrCreationOrder, LinkCreationOrder};
+use hdf5::types::{FloatSize, IntSize, TypeDescriptor};
+use hdf5::{File, Group, IndexType, IterationOrder};
+
+use crate::config::Material;
+use crate::eos::{Eos, Tension};
+
+use super::atomic::write_atomically;
+use super::error::{Action, IoError, IoErrorKind};
+use super::h5::{
+    attr_array, attr_scalar, attr_str, attr_str_array, read_attr_str, read_attr_strings,
+};
+use super::xdmf;
+
+/// The group holding the particle datasets (GADGET's gas particle type).
+pub const PARTICLE_GROUP: &str = "PartType0";
+
+/// Fields that GADGET readers (yt, the XDMF geometry) expect as N×3 f64.
+const VECTOR_FIELDS: [&str; 2] = ["Coordinates", "Velocities"];
+
+/// One per-particle column, row-major N×width for `F64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Column<'a> {
+    F64 { data: &'a [f64], width: usize },
+    U64(&'a [u64]),
+    U32(&'a [u32]),
+}
+
+impl Column<'_> {
+    /// Components per particle.
+    pub fn width(&self) -> usize {
+        match self {
+            Column::F64 { width, .. } => *width,
+            Column::U64(_) | Column::U32(_) => 1,
+        }
+    }
+
+    /// Number of values (particles × width).
+    pub fn len(&self) -> usize {
+        match self {
+            Column::F64 { data, .. } => data.len(),
+            Column::U64(d) => d.len(),
+            Column::U32(d) => d.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub(crate) fn type_name(&self) -> &'static str {
+        match self {
+            Column::F64 { .. } => "f64",
+            Column::U64(_) => "u64",
+            Column::U32(_) => "u32",
+        }
+    }
+}
+
+/// A named column; the name becomes the dataset `/PartType0/<name>`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Field<'a> {
+    pub name: &'a str,
+    pub column: Column<'a>,
+}
+
+impl<'a> Field<'a> {
+    pub fn f64(name: &'a str, data: &'a [f64], width: usize) -> Self {
+        Field {
+            name,
+            column: Column::F64 { data, width },
+        }
+    }
+
+    pub fn u64(name: &'a str, data: &'a [u64]) -> Self {
+        Field {
+            name,
+            column: Column::U64(data),
+        }
+    }
+
+    pub fn u32(name: &'a str, data: &'a [u32]) -> Self {
+        Field {
+            name,
+            column: Column::U32(data),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SnapshotHeader {
+    /// Simulated time (s).
+    pub time: f64,
+    pub step: u64,
+    /// 1, 2 or 3; vectors are stored with 3 components regardless.
+    pub dimension: usize,
+    /// Domain extent per axis (m); 0 along open axes.
+    pub box_size: [f64; 3],
+    /// Scheme name (`Scheme::name()`).
+    pub scheme: String,
+    pub num_part: u64,
+}
+
+/// What produced the snapshot, stored alongside the data.
+#[derive(Clone, Copy, Debug)]
+pub struct Provenance<'a> {
+    /// The workflow file's text.
+    pub workflow_source: &'a str,
+    /// The resolved configuration as RON.
+    pub resolved_config: &'a str,
+    /// In `MaterialID` order.
+    pub materials: &'a [Material],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum OwnedColumn {
+    F64 { data: Vec<f64>, width: usize },
+    U64(Vec<u64>),
+    U32(Vec<u32>),
+}
+
+impl OwnedColumn {
+    pub fn as_column(&self) -> Column<'_> {
+        match self {
+            OwnedColumn::F64 { data, width } => Column::F64 {
+                data,
+                width: *width,
+            },
+            OwnedColumn::U64(d) => Column::U64(d),
+            OwnedColumn::U32(d) => Column::U32(d),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct OwnedField {
+    pub name: String,
+    pub column: OwnedColumn,
+}
+
+impl OwnedField {
+    pub fn as_field(&self) -> Field<'_> {
+        Field {
+            name: &self.name,
+            column: self.column.as_column(),
+        }
+    }
+}
+
+/// A snapshot read back from disk; fields in the order they were written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    pub header: SnapshotHeader,
+    pub fields: Vec<OwnedField>,
+    pub workflow_source: String,
+    pub resolved_config: String,
+    /// Indexed by `MaterialID`.
+    pub material_names: Vec<String>,
+}
+
+impl Snapshot {
+    pub fn field(&self, name: &str) -> Option<&OwnedField> {
+        self.fields.iter().find(|f| f.name == name)
+    }
+
+    /// Data and width of an f64 field.
+    pub fn f64_field(&self, name: &str) -> Option<(&[f64], usize)> {
+        match &self.field(name)?.column {
+            OwnedColumn::F64 { data, width } => Some((data, *width)),
+            _ => None,
+        }
+    }
+
+    pub fn u64_field(&self, name: &str) -> Option<&[u64]> {
+        match &self.field(name)?.column {
+            OwnedColumn::U64(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    pub fn u32_field(&self, name: &str) -> Option<&[u32]> {
+        match &self.field(name)?.column {
+            OwnedColumn::U32(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// Borrowed views of all fields, e.g. to write the snapshot again.
+    pub fn borrowed_fields(&self) -> Vec<Field<'_>> {
+        self.fields.iter().map(OwnedField::as_field).collect()
+    }
+}
+
+/// Writes the snapshot atomically (via `<path>.tmp`, fsync, rename, fsync of
+/// the directory), creating the parent directory if needed, then its XDMF
+/// sidecar (`xdmf_path(path)`) when there is a `Coordinates` field. On error
+/// no partial file is left at `path` and an earlier file there is intact.
+pub fn write_snapshot(
+    path: &Path,
+    header: &SnapshotHeader,
+    fields: &[Field],
+    prov: &Provenance,
+) -> Result<(), IoError> {
+    let fail = |kind| IoError::new(Action::WriteSnapshot, path, kind);
+    validate(header, fields).map_err(|msg| fail(IoErrorKind::Invalid(msg)))?;
+    write_atomically(path, |tmp| write_hdf5(tmp, header, fields, prov)).map_err(fail)?;
+    xdmf::write_xdmf(path, header, fields)
+}
+
+fn validate(header: &SnapshotHeader, fields: &[Field]) -> Result<(), String> {
+    if !(1..=3).contains(&header.dimension) {
+        return Err(format!(
+            "dimension must be 1, 2 or 3, not {}",
+            header.dimension
+        ));
+    }
+    let n = usize::try_from(header.num_part)
+        .map_err(|_| format!("{} particles do not fit in memory", header.num_part))?;
+    let mut seen = HashSet::new();
+    for f in fields {
+        let name = f.name;
+        if name.is_empty() || name == "." || name.contains('/') || name.contains('\0') {
+            return Err(format!(
+                "invalid field name {name:?} (must be non-empty, without '/')"
+            ));
+        }
+        if !seen.insert(name) {
+            return Err(format!("field {name} is given twice"));
+        }
+        let width = f.column.width();
+        if width == 0 {
+            return Err(format!("field {name} has 0 components per particle"));
+        }
+        let expected = n
+            .checked_mul(width)
+            .ok_or_else(|| format!("field {name} is too large"))?;
+        if f.column.len() != expected {
+            return Err(format!(
+                "field {name} has {} values, expected {expected} ({n} particles × {width})",
+                f.column.len()
+            ));
+        }
+        if VECTOR_FIELDS.contains(&name) && !matches!(f.column, Column::F64 { width: 3, .. }) {
+            return Err(format!(
+                "field {name} must be f64 with 3 components per particle (unused axes 0), \
+                 not {} with {width}",
+                f.column.type_name()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A group that keeps its links and attributes in creation order, so
+/// fields and materials read back (and list in h5py/h5dump) in write order.
+fn ordered_group(parent: &Group, name: &str) -> hdf5::Result<Group> {
+    parent
+        .create_group_builder()
+        .with_gcpl(|p| {
+            p.link_creation_order(LinkCreationOrder::Indexed)
+                .attr_creation_order(AttrCreationOrder::Indexed)
+        })
+        .create(name)
+}
+
+fn write_hdf5(
+    tmp: &Path,
+    header: &SnapshotHeader,
+    fields: &[Field],
+    prov: &Provenance,
+) -> Result<(), IoErrorKind> {
+    // The 1.8 format (HDF5 >= 1.8 reads it) allows attributes over 64 KiB,
+    // which the workflow text may need. Strong close: nothing stays open.
+    let file = File::with_options()
+        .with_fapl(|p| {
+            p.fclose_degree(FileCloseDegree::Strong)
+                .libver_v18()
+                .file_locking(false)
+        })
+        .create(tmp)?;
+    write_header(&ordered_group(&file, "Header")?, header)?;
+    write_units(&ordered_group(&file, "Units")?)?;
+    write_materials(&ordered_group(&file, "Materials")?, prov.materials)?;
+    let workflow = ordered_group(&file, "Workflow")?;
+    attr_str(&workflow, "Source", prov.workflow_source)?;
+    attr_str(&workflow, "ResolvedConfig", prov.resolved_config)?;
+    drop(workflow);
+    write_particles(
+        &ordered_group(&file, PARTICLE_GROUP)?,
+        header.num_part,
+        fields,
+    )?;
+    // Closing reports errors of the final flush (e.g. a full disk).
+    file.close()?;
+    Ok(())
+}
+
+fn write_header(h: &Group, header: &SnapshotHeader) -> hdf5::Result<()> {
+    let mut num_part = [0u64; 6];
+    num_part[0] = header.num_part;
+    let box_size = header.box_size.iter().copied().fold(0.0, f64::max);
+
+    attr_scalar(h, "Time", header.time)?;
+    attr_scalar(h, "Step", header.step)?;
+    attr_scalar(h, "Dimension", header.dimension as i32)?;
+    attr_array(h, "NumPart_ThisFile", &num_part)?;
+    attr_array(h, "NumPart_Total", &num_part)?;
+    attr_array(h, "NumPart_Total_HighWord", &[0u32; 6])?;
+    attr_array(h, "MassTable", &[0.0f64; 6])?;
+    attr_scalar(h, "BoxSize", box_size)?;
+    attr_array(h, "BoxSize3", &header.box_size)?;
+    attr_scalar(h, "NumFilesPerSnapshot", 1i32)?;
+    attr_scalar(h, "Redshift", 0.0f64)?;
+    attr_scalar(h, "Omega0", 0.0f64)?;
+    attr_scalar(h, "OmegaLambda", 0.0f64)?;
+    attr_scalar(h, "HubbleParam", 1.0f64)?;
+    for flag in [
+        "Flag_Sfr",
+        "Flag_Cooling",
+        "Flag_Feedback",
+        "Flag_StellarAge",
+        "Flag_Metals",
+    ] {
+        attr_scalar(h, flag, 0i32)?;
+    }
+    attr_scalar(h, "Flag_DoublePrecision", 1i32)?;
+    attr_str(h, "Scheme", &header.scheme)?;
+    attr_str(h, "Code", "ejecta")?;
+    attr_str(h, "CodeVersion", env!("CARGO_PKG_VERSION"))
+}
+
+/// GADGET-style unit attributes: the code works in SI.
+pub(crate) const UNITS: [(&str, f64); 7] = [
+    ("UnitLength_in_cm", 100.0),
+    ("UnitMass_in_g", 1000.0),
+    ("UnitVelocity_in_cm_per_s", 100.0),
+    ("UnitTime_in_s", 1.0),
+    ("UnitCurrent_in_cgs", 1.0),
+    ("UnitTemp_in_cgs", 1.0),
+    ("UnitEnergy_in_cgs", 1.0e7),
+];
+
+fn write_units(u: &Group) -> hdf5::Result<()> {
+    for (name, value) in UNITS {
+        attr_scalar(u, name, value)?;
+    }
+    attr_str(u, "System", "SI")
+}
+
+/// EOS parameters as (attribute name, value), in the usual symbols.
+fn eos_parameters(eos: &Eos) -> Vec<(&'static str, f64)> {
+    match eos {
+        Eos::IdealGas(e) => vec![("gamma", e.gamma)],
+        Eos::Tillotson(t) => {
+            let mut p = vec![
+                ("rho0", t.rho0),
+                ("A", t.big_a),
+                ("B", t.big_b),
+                ("a", t.a),
+                ("b", t.b),
+                ("alpha", t.alpha),
+                ("beta", t.beta),
+                ("E0", t.e0),
+                ("E_iv", t.e_iv),
+                ("E_cv", t.e_cv),
+                ("cs_min", t.cs_min),
+            ];
+            match t.tension {
+                Tension::Allow => {}
+                Tension::Cut { eta_cut } => p.push(("eta_cut", eta_cut)),
+                Tension::Floor { p_min } => p.push(("p_min", p_min)),
+            }
+            p
+        }
+        Eos::StiffenedGas(e) => vec![("gamma", e.gamma), ("p_inf", e.p_inf)],
+        Eos::Murnaghan(m) => vec![("rho0", m.rho0), ("K0", m.k0), ("n", m.n)],
+    }
+}
+
+fn tension_name(t: &Tension) -> &'static str {
+    match t {
+        Tension::Allow => "allow",
+        Tension::Cut { .. } => "cut",
+        Tension::Floor { .. } => "floor",
+    }
+}
+
+/// `/Materials/<index>` per material (index = `MaterialID`), plus the
+/// `Names` attribute on `/Materials`.
+fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Result<()> {
+    let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+    attr_str_array(group, "Names", &names)?;
+    attr_scalar(group, "Count", materials.len() as u32)?;
+    for (index, m) in materials.iter().enumerate() {
+        let g = ordered_group(group, &index.to_string())?;
+        attr_str(&g, "Name", &m.name)?;
+        attr_scalar(&g, "Index", index as u32)?;
+        attr_str(&g, "EOS", m.eos.kind_name())?;
+        for (name, value) in eos_parameters(&m.eos) {
+            attr_scalar(&g, name, value)?;
+        }
+        if let Eos::Tillotson(t) = &m.eos {
+            attr_str(&g, "Tension", tension_name(&t.tension))?;
+        }
+        if let Some(source) = &m.source {
+            attr_str(&g, "Source", source)?;
+        }
+    }
+    Ok(())
+}
+
+fn write_particles(group: &Group, num_part: u64, fields: &[Field]) -> hdf5::Result<()> {
+    let n = num_part as usize;
+    for f in fields {
+        match f.column {
+            Column::F64 { data, width } => {
+                let builder = group.new_dataset::<f64>();
+                let ds = if width == 1 {
+                    builder.shape([n]).create(f.name)?
+                } else {
+                    builder.shape([n, width]).create(f.name)?
+                };
+                if n > 0 {
+                    ds.write_raw(data)?;
+                }
+            }
+            Column::U64(data) => {
+                let ds = group.new_dataset::<u64>().shape([n]).create(f.name)?;
+                if n > 0 {
+                    ds.write_raw(data)?;
+                }
+            }
+            Column::U32(data) => {
+                let ds = group.new_dataset::<u32>().shape([n]).create(f.name)?;
+                if n > 0 {
+                    ds.write_raw(data)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Reads a snapshot written by `write_snapshot`. HDF5 file locking is off
+/// for reads and writes: files only appear complete (atomic rename), and
+/// HDF5's descriptors are inherited by child processes, whose copies would
+/// otherwise keep the lock and make a later open fail with EAGAIN.
+pub fn read_snapshot(path: &Path) -> Result<Snapshot, IoError> {
+    read_hdf5(path).map_err(|kind| IoError::new(Action::ReadSnapshot, path, kind))
+}
+
+fn invalid(msg: String) -> IoErrorKind {
+    IoErrorKind::Invalid(msg)
+}
+
+fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
+    // A missing or unreadable file gets the plain OS message.
+    std::fs::File::open(path)?;
+    let file = File::with_options()
+        .with_fapl(|p| p.file_locking(false))
+        .open(path)?;
+    let h = file.group("Header")?;
+    let dimension = h.attr("Dimension")?.read_scalar::<i32>()?;
+    let box_size: Vec<f64> = h.attr("BoxSize3")?.read_raw()?;
+    let num_part: Vec<u64> = h.attr("NumPart_ThisFile")?.read_raw()?;
+    let header = SnapshotHeader {
+        time: h.attr("Time")?.read_scalar()?,
+        step: h.attr("Step")?.read_scalar()?,
+        dimension: usize::try_from(dimension)
+            .map_err(|_| invalid(format!("Header/Dimension is {dimension}")))?,
+        box_size: box_size
+            .try_into()
+            .map_err(|v: Vec<f64>| invalid(format!("Header/BoxSize3 has {} values", v.len())))?,
+        scheme: read_attr_str(&h, "Scheme")?,
+        num_part: *num_part
+            .first()
+            .ok_or_else(|| invalid("Header/NumPart_ThisFile is empty".into()))?,
+    };
+    let fields = read_particles(&file.group(PARTICLE_GROUP)?, header.num_part)?;
+    let workflow = file.group("Workflow")?;
+    let materials = file.group("Materials")?;
+    Ok(Snapshot {
+        header,
+        fields,
+        workflow_source: read_attr_str(&workflow, "Source")?,
+        resolved_config: read_attr_str(&workflow, "ResolvedConfig")?,
+        material_names: read_attr_strings(&materials, "Names")?,
+    })
+}
+
+fn read_particles(group: &Group, num_part: u64) -> Result<Vec<OwnedField>, IoErrorKind> {
+    let mut names = Vec::new();
+    let by_creation = group.iter_visit(
+        IndexType::CreationOrder,
+        IterationOrder::Increasing,
+        |name, _| {
+            names.push(name.to_owned());
+            Ok(())
+        },
+    );
+    if by_creation.is_err() {
+        // Not written by us: no creation order index.
+        names = group.member_names()?;
+    }
+    let mut fields = Vec::with_capacity(names.len());
+    for name in names {
+        let ds = group.dataset(&name)?;
+        let shape = ds.shape();
+        let desc = ds.dtype()?.to_descriptor()?;
+        let unsupported = || {
+            invalid(format!(
+                "dataset {PARTICLE_GROUP}/{name} has unsupported type {desc} with shape {shape:?}"
+            ))
+        };
+        if shape.first().map(|&r| r as u64) != Some(num_part) {
+            return Err(invalid(format!(
+                "dataset {PARTICLE_GROUP}/{name} has shape {shape:?}, expected {num_part} rows"
+            )));
+        }
+        let column = match (&desc, shape.len()) {
+            (TypeDescriptor::Float(FloatSize::U8), 1) => OwnedColumn::F64 {
+                data: ds.read_raw()?,
+                width: 1,
+            },
+            (TypeDescriptor::Float(FloatSize::U8), 2) => OwnedColumn::F64 {
+                data: ds.read_raw()?,
+                width: shape[1],
+            },
+            (TypeDescriptor::Unsigned(IntSize::U8), 1) => OwnedColumn::U64(ds.read_raw()?),
+            (TypeDescriptor::Unsigned(IntSize::U4), 1) => OwnedColumn::U32(ds.read_raw()?),
+            _ => return Err(unsupported()),
+        };
+        fields.push(OwnedField { name, column });
+    }
+    Ok(fields)
+}
