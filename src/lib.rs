@@ -1,10 +1,24 @@
 //! ejecta: Smoothed Particle Hydrodynamics for meteorite and planetary impacts.
+//!
+//! Front end ([`workflow`]) → resolved configuration ([`config`]) → engine
+//! ([`run`]): the engine ([`tree`], [`integrate`], [`io`], [`parallel`]) is
+//! generic; the physics ([`sph`], [`eos`], [`kernel`]) plugs into it.
+
+// Index loops over the D components of small fixed-size vectors read like
+// the equations they implement.
+#![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
 pub mod cli;
 pub mod config;
 pub mod eos;
+pub mod ic;
+pub mod integrate;
 pub mod io;
 pub mod kernel;
 pub mod materials;
+pub mod parallel;
+pub mod run;
+pub mod sph;
+pub mod tree;
 pub mod workflow;

@@ -98,7 +98,7 @@ fn overrides_are_checked_like_the_file() {
     let ron = String::from_utf8_lossy(&o.stdout);
     let config = ejecta::config::Config::from_ron(&ron).expect("resolved RON parses back");
     assert_eq!(config.scheme, ejecta::config::Scheme::Ssph);
-    assert_eq!(config.bodies[0].density, 2.0);
+    assert_eq!(config.bodies[0].density, ejecta::config::Profile::Uniform(2.0));
     assert!((config.run.end_time - 0.1).abs() < 1e-15);
 
     let cases: &[(&str, &str)] = &[

@@ -26,13 +26,7 @@ pub fn l1_error(x: &[f64], q: &[f64], exact: impl Fn(f64) -> f64, window: (f64, 
 /// solution over the same particles, `⟨exact(coord)⟩_b` (so that an uneven spread of
 /// particles inside a bin does not bias the comparison). Returns the mean over
 /// non-empty bins of `|⟨q⟩_b − ⟨exact⟩_b|`, or NaN when every bin is empty.
-pub fn binned_l1(
-    coord: &[f64],
-    q: &[f64],
-    exact: impl Fn(f64) -> f64,
-    window: (f64, f64),
-    n_bins: usize,
-) -> f64 {
+pub fn binned_l1(coord: &[f64], q: &[f64], exact: impl Fn(f64) -> f64, window: (f64, f64), n_bins: usize) -> f64 {
     assert_eq!(coord.len(), q.len(), "coord and q differ in length");
     assert!(
         n_bins > 0 && window.1 > window.0,
@@ -99,9 +93,7 @@ mod tests {
     fn l1_of_alternating_errors() {
         // Errors ±1, ±3 on alternate particles: mean |error| = 2.
         let x: Vec<f64> = (0..40).map(f64::from).collect();
-        let q: Vec<f64> = (0..40)
-            .map(|i| if i % 2 == 0 { 1.0 } else { -3.0 })
-            .collect();
+        let q: Vec<f64> = (0..40).map(|i| if i % 2 == 0 { 1.0 } else { -3.0 }).collect();
         assert!((l1_error(&x, &q, |_| 0.0, (0.0, 39.0)) - 2.0).abs() < 1e-15);
     }
 

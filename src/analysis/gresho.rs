@@ -51,14 +51,8 @@ mod tests {
     fn continuous_at_the_ring_edges() {
         for r0 in [0.2, 0.4] {
             let (a, b) = (r0 - 1e-12, r0 + 1e-12);
-            assert!(
-                (gresho_v_phi(a) - gresho_v_phi(b)).abs() < 1e-10,
-                "v_φ at {r0}"
-            );
-            assert!(
-                (gresho_pressure(a) - gresho_pressure(b)).abs() < 1e-10,
-                "P at {r0}"
-            );
+            assert!((gresho_v_phi(a) - gresho_v_phi(b)).abs() < 1e-10, "v_φ at {r0}");
+            assert!((gresho_pressure(a) - gresho_pressure(b)).abs() < 1e-10, "P at {r0}");
         }
         assert!((gresho_v_phi(0.2) - 1.0).abs() < 1e-15);
         assert!((gresho_pressure(0.2) - 5.5).abs() < 1e-12);

@@ -48,13 +48,7 @@ impl Rect {
 /// deformation and needs no smoothing length; its resolution floor is about the
 /// perimeter times half the particle spacing (a few per cent for ~64 particles per
 /// side). Distances are not periodic, so the enlarged square should lie inside the box.
-pub fn square_shape_error(
-    x: &[f64],
-    y: &[f64],
-    is_inner: &[bool],
-    square: Rect,
-    n_samples: usize,
-) -> f64 {
+pub fn square_shape_error(x: &[f64], y: &[f64], is_inner: &[bool], square: Rect, n_samples: usize) -> f64 {
     let n = x.len();
     assert!(
         y.len() == n && is_inner.len() == n,
@@ -99,9 +93,7 @@ impl BucketGrid {
     /// Covers the particles' bounding box and `domain`, with about two particles per
     /// bucket.
     fn new(x: &[f64], y: &[f64], domain: Rect) -> Self {
-        let fold = |v: &[f64], lo: f64, hi: f64| {
-            v.iter().fold((lo, hi), |(a, b), &c| (a.min(c), b.max(c)))
-        };
+        let fold = |v: &[f64], lo: f64, hi: f64| v.iter().fold((lo, hi), |(a, b), &c| (a.min(c), b.max(c)));
         let (x0, x1) = fold(x, domain.x0, domain.x1);
         let (y0, y1) = fold(y, domain.y0, domain.y1);
         let size = ((x1 - x0) * (y1 - y0) / (0.5 * x.len() as f64)).sqrt();
@@ -197,9 +189,7 @@ mod tests {
     #[test]
     fn pressure_scatter_of_uniform_and_perturbed_fields() {
         assert_eq!(pressure_scatter(&[2.5; 100]), 0.0);
-        let p: Vec<f64> = (0..100)
-            .map(|i| if i % 2 == 0 { 2.4 } else { 2.6 })
-            .collect();
+        let p: Vec<f64> = (0..100).map(|i| if i % 2 == 0 { 2.4 } else { 2.6 }).collect();
         assert!((pressure_scatter(&p) - 0.04).abs() < 1e-12);
     }
 
@@ -233,9 +223,7 @@ mod tests {
     #[test]
     fn shifted_square() {
         // Shift by δ = 0.05 along x: symmetric difference 2 δ s, error 2δ/s = 0.2.
-        let (x, y, f) = lattice(200, |a, b| {
-            (0.3..0.8).contains(&a) && (0.25..0.75).contains(&b)
-        });
+        let (x, y, f) = lattice(200, |a, b| (0.3..0.8).contains(&a) && (0.25..0.75).contains(&b));
         let e = square_shape_error(&x, &y, &f, Rect::SQUARE_TEST, 256);
         assert!((e - 0.2).abs() < 0.01, "{e}");
     }
@@ -244,9 +232,7 @@ mod tests {
     fn square_rotated_by_45_degrees() {
         // Same area, rotated about the centre: the overlap is a regular octagon of
         // area 2 tan(π/8) s², so the error is 2 (1 − 2 tan(π/8)) ≈ 0.343.
-        let (x, y, f) = lattice(200, |a, b| {
-            (a - 0.5).abs() + (b - 0.5).abs() < 0.5 / 2f64.sqrt()
-        });
+        let (x, y, f) = lattice(200, |a, b| (a - 0.5).abs() + (b - 0.5).abs() < 0.5 / 2f64.sqrt());
         let e = square_shape_error(&x, &y, &f, Rect::SQUARE_TEST, 256);
         let expected = 2.0 * (1.0 - 2.0 * (PI / 8.0).tan());
         assert!((e - expected).abs() < 0.01, "{e} vs {expected}");

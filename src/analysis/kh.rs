@@ -96,8 +96,7 @@ mod tests {
         assert!((m - amp * e2 / e1).abs() < 1e-12);
         // And the analytic continuum value, to the midpoint rule's O((4πh)²) accuracy.
         let a = 4.0 * PI;
-        let exact =
-            amp * ((1.0 - (-2.0 * a / 4.0).exp()) / (2.0 * a)) / ((1.0 - (-a / 4.0).exp()) / a);
+        let exact = amp * ((1.0 - (-2.0 * a / 4.0).exp()) / (2.0 * a)) / ((1.0 - (-a / 4.0).exp()) / a);
         assert!((m - exact).abs() / exact < 3e-3, "{m} vs {exact}");
     }
 
@@ -115,9 +114,7 @@ mod tests {
         // weights still recover the amplitude to Monte-Carlo accuracy (1/√N).
         let mut seed = 7_u64;
         let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         let n = 40_000;

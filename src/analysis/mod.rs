@@ -19,9 +19,5 @@ pub use errors::{binned_l1, l1_error, relative_scatter};
 pub use gresho::{gresho_pressure, gresho_v_phi, gresho_velocity, GRESHO_DENSITY};
 pub use hydrostatic::{pressure_scatter, square_shape_error, Rect};
 pub use kh::{kh_growth_time, kh_linear_growth_rate, kh_mode_amplitude};
-pub use riemann::{
-    sod_periodic_profile, solve, PeriodicRiemann, RiemannSolution, RiemannState, Wave,
-};
-pub use sedov::{
-    sedov_radius, sedov_xi0, sedov_xi0_numerical, shock_radius, shock_radius_binned, SedovProfile,
-};
+pub use riemann::{sod_periodic_profile, solve, PeriodicRiemann, RiemannSolution, RiemannState, Wave};
+pub use sedov::{sedov_radius, sedov_xi0, sedov_xi0_numerical, shock_radius, shock_radius_binned, SedovProfile};

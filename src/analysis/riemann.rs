@@ -148,11 +148,7 @@ fn check_state(s: &RiemannState, side: &str) -> Result<(), String> {
 /// Solves the Riemann problem between `left` and `right` for an ideal gas of index
 /// `gamma`. Fails on invalid input and when the data generate vacuum, i.e. when the
 /// pressure positivity condition `Δu < 2(c_L + c_R)/(γ − 1)` (Toro eq. 4.40) is violated.
-pub fn solve(
-    left: RiemannState,
-    right: RiemannState,
-    gamma: f64,
-) -> Result<RiemannSolution, String> {
+pub fn solve(left: RiemannState, right: RiemannState, gamma: f64) -> Result<RiemannSolution, String> {
     if !(gamma.is_finite() && gamma > 1.0) {
         return Err(format!("adiabatic index must exceed 1, got {gamma}"));
     }
@@ -445,10 +441,7 @@ mod tests {
     use super::*;
 
     fn sod() -> (RiemannState, RiemannState) {
-        (
-            RiemannState::new(1.0, 0.0, 1.0),
-            RiemannState::new(0.125, 0.0, 0.1),
-        )
+        (RiemannState::new(1.0, 0.0, 1.0), RiemannState::new(0.125, 0.0, 0.1))
     }
 
     fn rarefaction(w: Wave) -> (f64, f64) {
@@ -480,30 +473,20 @@ mod tests {
             tail,
         ];
         for (g, e) in got.iter().zip(expected) {
-            assert!(
-                (g - e).abs() < 1e-4,
-                "γ = {gamma}: got {got:?}, want {expected:?}"
-            );
+            assert!((g - e).abs() < 1e-4, "γ = {gamma}: got {got:?}, want {expected:?}");
         }
     }
 
     #[test]
     fn sod_star_states_gamma_7_5() {
-        check_sod(
-            1.4,
-            [
-                0.30313, 0.92745, 0.42632, 0.26557, 1.75216, -1.18322, -0.07027,
-            ],
-        );
+        check_sod(1.4, [0.30313, 0.92745, 0.42632, 0.26557, 1.75216, -1.18322, -0.07027]);
     }
 
     #[test]
     fn sod_star_states_gamma_5_3() {
         check_sod(
             5.0 / 3.0,
-            [
-                0.29395, 0.84119, 0.47969, 0.22981, 1.84447, -1.29099, -0.16940,
-            ],
+            [0.29395, 0.84119, 0.47969, 0.22981, 1.84447, -1.29099, -0.16940],
         );
     }
 
@@ -518,11 +501,7 @@ mod tests {
             (st(1.0, -2.0, 0.4), st(1.0, 2.0, 0.4), 0.00189),
             (st(1.0, 0.0, 1000.0), st(1.0, 0.0, 0.01), 460.894),
             (st(1.0, 0.0, 0.01), st(1.0, 0.0, 100.0), 46.0950),
-            (
-                st(5.99924, 19.5975, 460.894),
-                st(5.99242, -6.19633, 46.0950),
-                1691.64,
-            ),
+            (st(5.99924, 19.5975, 460.894), st(5.99242, -6.19633, 46.0950), 1691.64),
         ];
         for (i, (l, r, p_ref)) in cases.into_iter().enumerate() {
             let s = solve(l, r, 1.4).unwrap();
@@ -547,9 +526,7 @@ mod tests {
         let (l, r) = sod();
         for gamma in [1.1, 1.4, 5.0 / 3.0, 3.0] {
             let s = solve(l, r, gamma).unwrap();
-            let f = pressure_function(s.p_star, &l, gamma).0
-                + pressure_function(s.p_star, &r, gamma).0
-                + (r.u - l.u);
+            let f = pressure_function(s.p_star, &l, gamma).0 + pressure_function(s.p_star, &r, gamma).0 + (r.u - l.u);
             assert!(f.abs() < 1e-12, "γ = {gamma}: f(p*) = {f}");
         }
     }
@@ -660,10 +637,7 @@ mod tests {
             sod(),
             (st(1.0, 0.75, 1.0), st(0.125, 0.0, 0.1)),
             (st(1.0, 0.0, 1000.0), st(1.0, 0.0, 0.01)),
-            (
-                st(5.99924, 19.5975, 460.894),
-                st(5.99242, -6.19633, 46.0950),
-            ),
+            (st(5.99924, 19.5975, 460.894), st(5.99242, -6.19633, 46.0950)),
             (st(1.0, -2.0, 0.4), st(1.0, 2.0, 0.4)),
             (st(0.5, 0.3, 2.0), st(1.5, -0.2, 0.7)),
         ];
@@ -718,10 +692,7 @@ mod tests {
             assert!(p_hi < img_lo && img_hi < p_lo);
             for k in 0..=200 {
                 let x = -0.5 + 0.005 * f64::from(k);
-                let (q, e) = (
-                    tube.sample(x, t).unwrap(),
-                    tube.primary.sample_at(x, t, 0.0),
-                );
+                let (q, e) = (tube.sample(x, t).unwrap(), tube.primary.sample_at(x, t, 0.0));
                 assert!((q.rho - e.rho).abs() + (q.u - e.u).abs() + (q.p - e.p).abs() < 1e-12);
             }
             // Near the edge the mirrored problem applies: shocked gas at x = 0.9 ...

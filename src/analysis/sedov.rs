@@ -36,10 +36,7 @@ const LAMBDA_MIN: f64 = 1e-6;
 
 fn check_args(nu: usize, gamma: f64) {
     assert!((1..=3).contains(&nu), "ν must be 1, 2 or 3, got {nu}");
-    assert!(
-        gamma > 1.0 && gamma.is_finite(),
-        "γ must exceed 1, got {gamma}"
-    );
+    assert!(gamma > 1.0 && gamma.is_finite(), "γ must exceed 1, got {gamma}");
 }
 
 /// `λ dy/dλ` for `y = (ψ, φ, π)`: the ODEs above solved for the derivatives.
@@ -47,9 +44,8 @@ fn rhs(lambda: f64, y: [f64; 3], nu: f64, gamma: f64) -> [f64; 3] {
     let [psi, phi, pi] = y;
     let a = -0.5 * nu;
     let w = phi - lambda;
-    let l_phi =
-        (-a * phi * w * psi * lambda + 2.0 * a * pi * lambda + gamma * (nu - 1.0) * pi * phi)
-            / (psi * w * w - gamma * pi);
+    let l_phi = (-a * phi * w * psi * lambda + 2.0 * a * pi * lambda + gamma * (nu - 1.0) * pi * phi)
+        / (psi * w * w - gamma * pi);
     let l_psi = psi * (-(nu - 1.0) * phi - l_phi) / w;
     let l_pi = pi * (-2.0 * a * lambda - gamma * (nu - 1.0) * phi - gamma * l_phi) / w;
     [l_psi, l_phi, l_pi]
@@ -74,19 +70,12 @@ impl SedovProfile {
         check_args(nu, gamma);
         let nuf = nu as f64;
         let ds = LAMBDA_MIN.ln() / N_STEPS as f64;
-        let energy = |s: f64, y: [f64; 3]| {
-            (0.5 * y[0] * y[1] * y[1] + y[2] / (gamma - 1.0)) * (nuf * s).exp()
-        };
-        let mut y = [
-            (gamma + 1.0) / (gamma - 1.0),
-            2.0 / (gamma + 1.0),
-            2.0 / (gamma + 1.0),
-        ];
+        let energy = |s: f64, y: [f64; 3]| (0.5 * y[0] * y[1] * y[1] + y[2] / (gamma - 1.0)) * (nuf * s).exp();
+        let mut y = [(gamma + 1.0) / (gamma - 1.0), 2.0 / (gamma + 1.0), 2.0 / (gamma + 1.0)];
         let mut nodes = Vec::with_capacity(N_STEPS + 1);
         nodes.push(y);
         let mut simpson = energy(0.0, y);
-        let step =
-            |y: [f64; 3], k: [f64; 3], h: f64| [y[0] + h * k[0], y[1] + h * k[1], y[2] + h * k[2]];
+        let step = |y: [f64; 3], k: [f64; 3], h: f64| [y[0] + h * k[0], y[1] + h * k[1], y[2] + h * k[2]];
         for n in 0..N_STEPS {
             let s = n as f64 * ds;
             let f = |s: f64, y: [f64; 3]| rhs(s.exp(), y, nuf, gamma);
@@ -234,10 +223,7 @@ mod tests {
     /// physics.md §4.2 ξ0 table, reproduced by the integration to 2e-3.
     #[test]
     fn xi0_integration_reproduces_reference_table() {
-        let reference = [
-            (1.4, [0.9754, 1.0040, 1.0328]),
-            (5.0 / 3.0, [1.1837, 1.1538, 1.1517]),
-        ];
+        let reference = [(1.4, [0.9754, 1.0040, 1.0328]), (5.0 / 3.0, [1.1837, 1.1538, 1.1517])];
         for (gamma, xi_ref) in reference {
             for nu in 1..=3 {
                 let xi = sedov_xi0_numerical(nu, gamma);
@@ -256,10 +242,7 @@ mod tests {
         // Not tabulated: goes through the integration; ξ0 grows with γ (less energy
         // is needed per unit volume to drive the same shock).
         for nu in 1..=3 {
-            let xs: Vec<f64> = [1.2, 1.4, 5.0 / 3.0, 2.0]
-                .iter()
-                .map(|&g| sedov_xi0(nu, g))
-                .collect();
+            let xs: Vec<f64> = [1.2, 1.4, 5.0 / 3.0, 2.0].iter().map(|&g| sedov_xi0(nu, g)).collect();
             assert!(xs.windows(2).all(|w| w[1] > w[0]), "ν = {nu}: {xs:?}");
         }
     }
@@ -297,8 +280,7 @@ mod tests {
             for k in 0..n {
                 let r = (k as f64 + 0.5) * dr;
                 let (rho, u, p) = prof.sample(r, e, rho0, t);
-                total +=
-                    sigma * r.powi(nu as i32 - 1) * (0.5 * rho * u * u + p / (gamma - 1.0)) * dr;
+                total += sigma * r.powi(nu as i32 - 1) * (0.5 * rho * u * u + p / (gamma - 1.0)) * dr;
             }
             assert!((total - e).abs() / e < 1e-3, "ν = {nu}: E = {total}");
         }
@@ -321,10 +303,7 @@ mod tests {
             }
         }
         let rs = shock_radius(&r, &rho, rho0);
-        assert!(
-            (rs - big_r).abs() / big_r < 0.01,
-            "measured {rs}, exact {big_r}"
-        );
+        assert!((rs - big_r).abs() / big_r < 0.01, "measured {rs}, exact {big_r}");
     }
 
     #[test]
@@ -334,9 +313,7 @@ mod tests {
         let front = 0.3;
         let mut seed = 12345_u64;
         let mut noise = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2
         };
         let (mut r, mut rho) = (Vec::new(), Vec::new());

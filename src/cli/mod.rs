@@ -122,10 +122,28 @@ fn dispatch(command: Command) -> u8 {
                 eprintln!("error: --threads must be at least 1");
                 return exit::USAGE;
             }
-            let _ = output;
-            out(&summary::summary(&w.config));
-            eprintln!("error: this build validates workflows but has no SPH engine yet; nothing was run");
-            exit::RUN_FAILED
+            let options = crate::run::RunOptions { output, threads };
+            match crate::run::run(&w, &options) {
+                Ok(summary) => {
+                    out(&format!(
+                        "{}: {} particles, {} steps to t = {:e} s, {} snapshots in {}/ ({:.2} s, {:.3e} particle-steps/s)\n",
+                        w.config.name,
+                        summary.particles,
+                        summary.steps,
+                        summary.time,
+                        summary.snapshots,
+                        summary.output_dir.display(),
+                        summary.wall_seconds,
+                        summary.particle_steps_per_second()
+                    ));
+                    exit::SUCCESS
+                }
+                Err(e) => {
+                    tracing::error!("{e}");
+                    eprintln!("error: {e}");
+                    exit::RUN_FAILED
+                }
+            }
         }
     }
 }

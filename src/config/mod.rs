@@ -8,6 +8,7 @@ pub mod summary;
 
 use crate::eos::Eos;
 use crate::kernel::KernelKind;
+use crate::workflow::expr::Expr;
 use serde::{Deserialize, Serialize};
 
 /// Version of this layout, stored next to it in files.
@@ -25,6 +26,7 @@ pub struct Config {
     pub gravity: Option<Vec<f64>>,
     pub materials: Vec<Material>,
     pub bodies: Vec<Body>,
+    pub deposits: Vec<Deposit>,
     pub run: Run,
     pub output: Output,
     pub checkpoint: Checkpoint,
@@ -138,16 +140,61 @@ pub struct Body {
     pub material: usize,
     pub region: Region,
     pub lattice: Lattice,
-    pub density: f64,
+    pub density: Profile,
     pub thermal: Thermal,
-    pub velocity: Vec<f64>,
+    pub velocity: Vec<Profile>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// A body quantity: uniform, or an expression of position (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Profile {
+    Uniform(f64),
+    Expr(Expr),
+}
+
+impl Profile {
+    #[inline]
+    pub fn at(&self, x: &[f64]) -> f64 {
+        match self {
+            Profile::Uniform(v) => *v,
+            Profile::Expr(e) => e.eval(x),
+        }
+    }
+
+    pub fn uniform(&self) -> Option<f64> {
+        match self {
+            Profile::Uniform(v) => Some(*v),
+            Profile::Expr(_) => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Profile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Profile::Uniform(v) => write!(f, "{v}"),
+            Profile::Expr(e) => write!(f, "\"{}\"", e.text()),
+        }
+    }
+}
+
+/// Energy deposited at t = 0, spread over the particles within `radius` of
+/// `center` with cubic-spline weights (a Sedov blast).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Deposit {
+    pub name: String,
+    pub center: Vec<f64>,
+    /// Joules in 3D; per unit length in 2D, per unit area in 1D.
+    pub energy: f64,
+    pub radius: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Thermal {
-    Pressure(f64),
-    InternalEnergy(f64),
+    Pressure(Profile),
+    InternalEnergy(Profile),
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -105,18 +105,31 @@ pub fn summary(c: &Config) -> String {
             Region::Sphere { radius, .. } => format!("sphere r = {radius} m"),
             r => r.kind_name().to_string(),
         };
-        let thermal = match b.thermal {
+        let thermal = match &b.thermal {
             Thermal::Pressure(p) => format!("p {p} Pa"),
             Thermal::InternalEnergy(u) => format!("u {u} J/kg"),
         };
-        let speed = b.velocity.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let vel: Vec<String> = b.velocity.iter().map(|v| v.to_string()).collect();
         let _ = writeln!(
             s,
-            "  body        {}: {}, {region}, rho {} kg/m3, {thermal}, |v| {speed} m/s, ~{n} particles",
-            b.name, c.materials[b.material].name, b.density
+            "  body        {}: {}, {region}, rho {} kg/m3, {thermal}, v ({}) m/s, ~{n} particles",
+            b.name,
+            c.materials[b.material].name,
+            b.density,
+            vel.join(", ")
         );
     }
     let _ = writeln!(s, "  particles   ~{total} in total");
+    for d in &c.deposits {
+        let _ = writeln!(
+            s,
+            "  deposit     {}: energy {} at {} within {} m",
+            d.name,
+            d.energy,
+            vec_str(&d.center),
+            d.radius
+        );
+    }
     let r = &c.run;
     let mut run = format!("end_time {} s, cfl {}", r.end_time, r.cfl);
     if let Some(m) = r.max_steps {

@@ -94,9 +94,7 @@ pub(crate) fn read_attr_strings(loc: &Location, name: &str) -> hdf5::Result<Vec<
             if count > 0 {
                 hdf5::sync::sync(|| {
                     // SAFETY: the buffer holds `count` elements of the attribute's type.
-                    let rc = unsafe {
-                        H5Aread(attr.id(), dtype.id(), bytes.as_mut_ptr().cast::<c_void>())
-                    };
+                    let rc = unsafe { H5Aread(attr.id(), dtype.id(), bytes.as_mut_ptr().cast::<c_void>()) };
                     hdf5::h5check(rc).map(|_| ())
                 })?;
             }
@@ -104,9 +102,8 @@ pub(crate) fn read_attr_strings(loc: &Location, name: &str) -> hdf5::Result<Vec<
                 .chunks_exact(size)
                 .map(|chunk| {
                     let end = chunk.iter().position(|&b| b == 0).unwrap_or(chunk.len());
-                    String::from_utf8(chunk[..end].to_vec()).map_err(|_| {
-                        hdf5::Error::from(format!("attribute {name} is not valid UTF-8"))
-                    })
+                    String::from_utf8(chunk[..end].to_vec())
+                        .map_err(|_| hdf5::Error::from(format!("attribute {name} is not valid UTF-8")))
                 })
                 .collect()
         }
@@ -128,11 +125,7 @@ pub(crate) fn read_attr_strings(loc: &Location, name: &str) -> hdf5::Result<Vec<
 pub(crate) fn read_attr_str(loc: &Location, name: &str) -> hdf5::Result<String> {
     let mut values = read_attr_strings(loc, name)?;
     if values.len() != 1 {
-        return Err(format!(
-            "attribute {name} holds {} strings, expected 1",
-            values.len()
-        )
-        .into());
+        return Err(format!("attribute {name} holds {} strings, expected 1", values.len()).into());
     }
     Ok(values.remove(0))
 }

@@ -13,7 +13,6 @@ mod tests;
 
 pub use error::{IoError, IoErrorKind};
 pub use snapshot::{
-    read_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField, Provenance, Snapshot,
-    SnapshotHeader,
+    read_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField, Provenance, Snapshot, SnapshotHeader,
 };
 pub use xdmf::xdmf_path;

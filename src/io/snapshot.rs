@@ -15,9 +15,7 @@ use crate::eos::{Eos, Tension};
 
 use super::atomic::write_atomically;
 use super::error::{Action, IoError, IoErrorKind};
-use super::h5::{
-    attr_array, attr_scalar, attr_str, attr_str_array, read_attr_str, read_attr_strings,
-};
+use super::h5::{attr_array, attr_scalar, attr_str, attr_str_array, read_attr_str, read_attr_strings};
 use super::xdmf;
 
 /// The group holding the particle datasets (GADGET's gas particle type).
@@ -130,10 +128,7 @@ pub enum OwnedColumn {
 impl OwnedColumn {
     pub fn as_column(&self) -> Column<'_> {
         match self {
-            OwnedColumn::F64 { data, width } => Column::F64 {
-                data,
-                width: *width,
-            },
+            OwnedColumn::F64 { data, width } => Column::F64 { data, width: *width },
             OwnedColumn::U64(d) => Column::U64(d),
             OwnedColumn::U32(d) => Column::U32(d),
         }
@@ -217,20 +212,15 @@ pub fn write_snapshot(
 
 fn validate(header: &SnapshotHeader, fields: &[Field]) -> Result<(), String> {
     if !(1..=3).contains(&header.dimension) {
-        return Err(format!(
-            "dimension must be 1, 2 or 3, not {}",
-            header.dimension
-        ));
+        return Err(format!("dimension must be 1, 2 or 3, not {}", header.dimension));
     }
-    let n = usize::try_from(header.num_part)
-        .map_err(|_| format!("{} particles do not fit in memory", header.num_part))?;
+    let n =
+        usize::try_from(header.num_part).map_err(|_| format!("{} particles do not fit in memory", header.num_part))?;
     let mut seen = HashSet::new();
     for f in fields {
         let name = f.name;
         if name.is_empty() || name == "." || name.contains('/') || name.contains('\0') {
-            return Err(format!(
-                "invalid field name {name:?} (must be non-empty, without '/')"
-            ));
+            return Err(format!("invalid field name {name:?} (must be non-empty, without '/')"));
         }
         if !seen.insert(name) {
             return Err(format!("field {name} is given twice"));
@@ -271,12 +261,7 @@ fn ordered_group(parent: &Group, name: &str) -> hdf5::Result<Group> {
         .create(name)
 }
 
-fn write_hdf5(
-    tmp: &Path,
-    header: &SnapshotHeader,
-    fields: &[Field],
-    prov: &Provenance,
-) -> Result<(), IoErrorKind> {
+fn write_hdf5(tmp: &Path, header: &SnapshotHeader, fields: &[Field], prov: &Provenance) -> Result<(), IoErrorKind> {
     // The 1.8 format (HDF5 >= 1.8 reads it) allows attributes over 64 KiB,
     // which the workflow text may need. Strong close: nothing stays open.
     let file = File::with_options()
@@ -293,11 +278,7 @@ fn write_hdf5(
     attr_str(&workflow, "Source", prov.workflow_source)?;
     attr_str(&workflow, "ResolvedConfig", prov.resolved_config)?;
     drop(workflow);
-    write_particles(
-        &ordered_group(&file, PARTICLE_GROUP)?,
-        header.num_part,
-        fields,
-    )?;
+    write_particles(&ordered_group(&file, PARTICLE_GROUP)?, header.num_part, fields)?;
     // Closing reports errors of the final flush (e.g. a full disk).
     file.close()?;
     Ok(())
@@ -464,9 +445,7 @@ fn invalid(msg: String) -> IoErrorKind {
 fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
     // A missing or unreadable file gets the plain OS message.
     std::fs::File::open(path)?;
-    let file = File::with_options()
-        .with_fapl(|p| p.file_locking(false))
-        .open(path)?;
+    let file = File::with_options().with_fapl(|p| p.file_locking(false)).open(path)?;
     let h = file.group("Header")?;
     let dimension = h.attr("Dimension")?.read_scalar::<i32>()?;
     let box_size: Vec<f64> = h.attr("BoxSize3")?.read_raw()?;
@@ -474,8 +453,7 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
     let header = SnapshotHeader {
         time: h.attr("Time")?.read_scalar()?,
         step: h.attr("Step")?.read_scalar()?,
-        dimension: usize::try_from(dimension)
-            .map_err(|_| invalid(format!("Header/Dimension is {dimension}")))?,
+        dimension: usize::try_from(dimension).map_err(|_| invalid(format!("Header/Dimension is {dimension}")))?,
         box_size: box_size
             .try_into()
             .map_err(|v: Vec<f64>| invalid(format!("Header/BoxSize3 has {} values", v.len())))?,
@@ -498,14 +476,10 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
 
 fn read_particles(group: &Group, num_part: u64) -> Result<Vec<OwnedField>, IoErrorKind> {
     let mut names = Vec::new();
-    let by_creation = group.iter_visit(
-        IndexType::CreationOrder,
-        IterationOrder::Increasing,
-        |name, _| {
-            names.push(name.to_owned());
-            Ok(())
-        },
-    );
+    let by_creation = group.iter_visit(IndexType::CreationOrder, IterationOrder::Increasing, |name, _| {
+        names.push(name.to_owned());
+        Ok(())
+    });
     if by_creation.is_err() {
         // Not written by us: no creation order index.
         names = group.member_names()?;

@@ -70,20 +70,13 @@ impl Sample {
         let mut r = Lcg(dim as u64 * 7919 + n as u64);
         let mut vec3 = |scale: f64| -> Vec<f64> {
             (0..n * 3)
-                .map(|k| {
-                    if k % 3 < dim {
-                        scale * (r.next() - 0.5)
-                    } else {
-                        0.0
-                    }
-                })
+                .map(|k| if k % 3 < dim { scale * (r.next() - 0.5) } else { 0.0 })
                 .collect()
         };
         let coords = vec3(2.0);
         let vel = vec3(1.0e3);
         let mut r = Lcg(n as u64 + 17);
-        let mut scalar =
-            |base: f64| -> Vec<f64> { (0..n).map(|_| base * (1.0 + r.next())).collect() };
+        let mut scalar = |base: f64| -> Vec<f64> { (0..n).map(|_| base * (1.0 + r.next())).collect() };
         let mut box_size = [0.0; 3];
         box_size[..dim].fill(2.0);
         Sample {
@@ -141,11 +134,7 @@ fn write(path: &Path, sample: &Sample, materials: &[Material]) -> Result<(), IoE
 fn bits_equal(a: &Column, b: &Column) -> bool {
     match (a, b) {
         (Column::F64 { data: x, width: wx }, Column::F64 { data: y, width: wy }) => {
-            wx == wy
-                && x.len() == y.len()
-                && x.iter()
-                    .zip(y.iter())
-                    .all(|(p, q)| p.to_bits() == q.to_bits())
+            wx == wy && x.len() == y.len() && x.iter().zip(y.iter()).all(|(p, q)| p.to_bits() == q.to_bits())
         }
         (Column::U64(x), Column::U64(y)) => x == y,
         (Column::U32(x), Column::U32(y)) => x == y,
@@ -176,11 +165,7 @@ fn round_trip_1d_2d_3d_is_bitwise() {
         assert_eq!(names, expected, "fields read back in write order");
         for f in &written {
             let back = snap.field(f.name).unwrap().column.as_column();
-            assert!(
-                bits_equal(&f.column, &back),
-                "{dim}D field {} differs",
-                f.name
-            );
+            assert!(bits_equal(&f.column, &back), "{dim}D field {} differs", f.name);
         }
         let (coords, width) = snap.f64_field("Coordinates").unwrap();
         assert_eq!((coords.len(), width), (69, 3));
@@ -203,11 +188,7 @@ fn file_follows_the_gadget_layout() {
     let u64s = |name: &str| h.attr(name).unwrap().read_raw::<u64>().unwrap();
     assert_eq!(u64s("NumPart_ThisFile"), [10, 0, 0, 0, 0, 0]);
     assert_eq!(u64s("NumPart_Total"), [10, 0, 0, 0, 0, 0]);
-    let high: Vec<u32> = h
-        .attr("NumPart_Total_HighWord")
-        .unwrap()
-        .read_raw()
-        .unwrap();
+    let high: Vec<u32> = h.attr("NumPart_Total_HighWord").unwrap().read_raw().unwrap();
     assert_eq!(high, [0; 6]);
     let mass_table: Vec<f64> = h.attr("MassTable").unwrap().read_raw().unwrap();
     assert_eq!(mass_table, [0.0; 6]);
@@ -220,10 +201,7 @@ fn file_follows_the_gadget_layout() {
     assert_eq!(int("NumFilesPerSnapshot"), 1);
     assert_eq!(int("Flag_DoublePrecision"), 1);
     assert_eq!(h5::read_attr_str(&h, "Code").unwrap(), "ejecta");
-    assert_eq!(
-        h5::read_attr_str(&h, "CodeVersion").unwrap(),
-        env!("CARGO_PKG_VERSION")
-    );
+    assert_eq!(h5::read_attr_str(&h, "CodeVersion").unwrap(), env!("CARGO_PKG_VERSION"));
 
     let units = file.group("Units").unwrap();
     let unit = |name: &str| units.attr(name).unwrap().read_scalar::<f64>().unwrap();
@@ -241,10 +219,7 @@ fn file_follows_the_gadget_layout() {
     assert_eq!(param(&m0, "A"), 2.67e10);
     assert_eq!(param(&m0, "E_cv"), 1.82e7);
     assert_eq!(param(&m0, "eta_cut"), 0.9);
-    assert_eq!(
-        h5::read_attr_str(&m0, "Source").unwrap(),
-        "Benz & Asphaug (1999)"
-    );
+    assert_eq!(h5::read_attr_str(&m0, "Source").unwrap(), "Benz & Asphaug (1999)");
     let m1 = file.group("Materials/1").unwrap();
     assert_eq!(h5::read_attr_str(&m1, "EOS").unwrap(), "ideal_gas");
     assert_eq!(param(&m1, "gamma"), 1.4);
@@ -286,21 +261,14 @@ fn h5dump_shows_fixed_length_string_attributes() {
         ("0", "EOS", 9),
     ];
     for (group, name, len) in strings {
-        let block =
-            h5dump_attribute_type(&dump, group, name).unwrap_or_else(|| panic!("{name}:\n{dump}"));
+        let block = h5dump_attribute_type(&dump, group, name).unwrap_or_else(|| panic!("{name}:\n{dump}"));
         assert!(block.contains("H5T_STRING"), "{block}");
         assert!(block.contains(&format!("STRSIZE {len};")), "{block}");
         assert!(!block.contains("H5T_VARIABLE"), "{block}");
     }
     let source = h5dump_attribute_type(&dump, "Workflow", "Source").unwrap();
-    assert!(
-        source.contains(&format!("STRSIZE {};", WORKFLOW.len())),
-        "{source}"
-    );
-    assert!(
-        source.contains("H5T_CSET_UTF8"),
-        "non-ASCII text is UTF-8: {source}"
-    );
+    assert!(source.contains(&format!("STRSIZE {};", WORKFLOW.len())), "{source}");
+    assert!(source.contains("H5T_CSET_UTF8"), "non-ASCII text is UTF-8: {source}");
 }
 
 #[test]
@@ -342,13 +310,7 @@ fn xdmf_sidecar_references_every_dataset() {
         resolved_config: "",
         materials: &[],
     };
-    write_snapshot(
-        &other,
-        &header,
-        &[Field::f64("Density", &sample.rho, 1)],
-        &prov,
-    )
-    .unwrap();
+    write_snapshot(&other, &header, &[Field::f64("Density", &sample.rho, 1)], &prov).unwrap();
     assert!(!xdmf_path(&other).exists());
     let snap = read_snapshot(&other).unwrap();
     assert!(snap.material_names.is_empty());
@@ -449,10 +411,7 @@ fn write_into_read_only_directory_fails_cleanly() {
         msg.starts_with(&format!("cannot write snapshot {}: ", path.display())),
         "{msg}"
     );
-    assert!(
-        msg.contains("Not a directory") || msg.contains("File exists"),
-        "{msg}"
-    );
+    assert!(msg.contains("Not a directory") || msg.contains("File exists"), "{msg}");
 }
 
 #[test]
@@ -468,8 +427,7 @@ fn failed_write_keeps_the_earlier_snapshot() {
     bad.rho.pop();
     let err = write(&path, &bad, &materials()).unwrap_err();
     assert!(
-        err.to_string()
-            .contains("field Density has 7 values, expected 8"),
+        err.to_string().contains("field Density has 7 values, expected 8"),
         "{err}"
     );
 
@@ -504,26 +462,15 @@ fn invalid_fields_are_rejected() {
         assert!(err.to_string().contains(needle), "{err}");
         assert!(!path.exists());
     };
-    let twice = [
-        Field::f64("Masses", &s.mass, 1),
-        Field::f64("Masses", &s.mass, 1),
-    ];
+    let twice = [Field::f64("Masses", &s.mass, 1), Field::f64("Masses", &s.mass, 1)];
     check(&twice, &s.header, "field Masses is given twice");
     check(
         &[Field::f64("Coordinates", &s.coords[..8], 2)],
         &s.header,
         "field Coordinates must be f64 with 3 components",
     );
-    check(
-        &[Field::f64("a/b", &s.mass, 1)],
-        &s.header,
-        "invalid field name",
-    );
-    check(
-        &[Field::f64("Masses", &s.mass, 0)],
-        &s.header,
-        "0 components",
-    );
+    check(&[Field::f64("a/b", &s.mass, 1)], &s.header, "invalid field name");
+    check(&[Field::f64("Masses", &s.mass, 0)], &s.header, "0 components");
     let bad_dim = SnapshotHeader {
         dimension: 4,
         ..s.header.clone()
@@ -573,10 +520,7 @@ fn read_errors_name_the_path_and_cause() {
     let err = read_snapshot(&missing).unwrap_err();
     assert_eq!(
         err.to_string(),
-        format!(
-            "cannot read snapshot {}: No such file or directory",
-            missing.display()
-        )
+        format!("cannot read snapshot {}: No such file or directory", missing.display())
     );
     let not_hdf5 = dir.path().join("text.h5");
     fs::write(&not_hdf5, "hello").unwrap();

@@ -113,11 +113,7 @@ pub fn xdmf_document(h5_name: &str, header: &SnapshotHeader, fields: &[Field]) -
 }
 
 /// Writes `xdmf_path(snapshot)` atomically, when there is geometry to show.
-pub(crate) fn write_xdmf(
-    snapshot: &Path,
-    header: &SnapshotHeader,
-    fields: &[Field],
-) -> Result<(), IoError> {
+pub(crate) fn write_xdmf(snapshot: &Path, header: &SnapshotHeader, fields: &[Field]) -> Result<(), IoError> {
     let h5_name = snapshot
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

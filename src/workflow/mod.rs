@@ -3,6 +3,7 @@
 
 pub mod ast;
 pub mod diagnostics;
+pub mod expr;
 pub mod lexer;
 pub mod overrides;
 pub mod parser;

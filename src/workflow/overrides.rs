@@ -12,7 +12,7 @@ use super::parser::parse_value;
 use super::source::{Source, SourceMap, Span, Spanned};
 use super::validate::TOP_LEVEL;
 
-const NAMED: &[&str] = &["material", "body"];
+const NAMED: &[&str] = &["material", "body", "deposit"];
 
 /// Applies one override given as `PATH=VALUE`, registering it as a source.
 pub fn apply(doc: &mut Document, text: &str, sources: &mut SourceMap, diags: &mut Diagnostics) {

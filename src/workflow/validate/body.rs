@@ -2,7 +2,7 @@
 
 use super::reader::{self, BlockReader};
 use super::simulation::Simulation;
-use crate::config::{Body, Lattice, LatticeKind, Material, Region, Thermal};
+use crate::config::{Body, Lattice, LatticeKind, Material, Profile, Region, Thermal};
 use crate::eos::EquationOfState;
 use crate::workflow::ast::{Entry, ValueKind};
 use crate::workflow::diagnostics::{did_you_mean, Diagnostic, Diagnostics};
@@ -71,8 +71,8 @@ fn resolve(
     let lattice = lattice_e.and_then(|l| lattice(l, dim, diags));
     let eos = material.map(|i| &materials[i].1.eos);
     let density = match (density_e, eos.and_then(|e| e.reference_density())) {
-        (Some(d), _) => reader::positive(d, Dim::DENSITY, diags),
-        (None, Some(rho0)) => Some(rho0),
+        (Some(d), _) => positive_profile(d, Dim::DENSITY, diags),
+        (None, Some(rho0)) => Some(Profile::Uniform(rho0)),
         (None, None) => {
             if let Some(eos) = eos {
                 diags.push(
@@ -94,10 +94,19 @@ fn resolve(
             reader::conflict(p, u, &context, diags);
             None
         }
-        (Some(p), None) => reader::quantity(p, Dim::PRESSURE, diags).map(Thermal::Pressure),
-        (None, Some(u)) => reader::non_negative(u, Dim::SPECIFIC_ENERGY, diags).map(Thermal::InternalEnergy),
+        (Some(p), None) => reader::profile(p, Dim::PRESSURE, diags).map(Thermal::Pressure),
+        (None, Some(u)) => match reader::profile(u, Dim::SPECIFIC_ENERGY, diags) {
+            Some(Profile::Uniform(x)) if x < 0.0 => {
+                diags.push(Diagnostic::error(
+                    u.value.as_ref().expect("read").span,
+                    format!("`internal_energy` must be zero or positive, found {x}"),
+                ));
+                None
+            }
+            other => other.map(Thermal::InternalEnergy),
+        },
         (None, None) => match eos {
-            Some(eos) if eos.reference_density().is_some() => Some(Thermal::InternalEnergy(0.0)),
+            Some(eos) if eos.reference_density().is_some() => Some(Thermal::InternalEnergy(Profile::Uniform(0.0))),
             Some(eos) => {
                 diags.push(
                     Diagnostic::error(
@@ -115,8 +124,10 @@ fn resolve(
         },
     };
     // The EOS must reach the requested pressure at the requested density.
-    if let (Some(eos), Some(rho), Some(Thermal::Pressure(p)), Some(pe)) = (eos, density, thermal, pressure_e) {
-        if let Err(err) = eos.internal_energy(rho, p) {
+    if let (Some(eos), Some(Profile::Uniform(rho)), Some(Thermal::Pressure(Profile::Uniform(p))), Some(pe)) =
+        (eos, &density, &thermal, pressure_e)
+    {
+        if let Err(err) = eos.internal_energy(*rho, *p) {
             diags.push(Diagnostic::error(
                 pe.value.as_ref().expect("read").span,
                 format!("{context}: {err}"),
@@ -124,8 +135,8 @@ fn resolve(
         }
     }
     let velocity = match velocity_e {
-        Some(v) => reader::vector(v, Dim::VELOCITY, dim, diags),
-        None => Some(vec![0.0; dim]),
+        Some(v) => reader::profile_vector(v, Dim::VELOCITY, dim, diags),
+        None => Some(vec![Profile::Uniform(0.0); dim]),
     };
     let body = Body {
         name: name.to_string(),
@@ -270,4 +281,17 @@ fn lattice(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Lattice> {
         return None;
     }
     Some(Lattice { kind, spacing })
+}
+
+fn positive_profile(e: &Entry, dim: Dim, diags: &mut Diagnostics) -> Option<Profile> {
+    match reader::profile(e, dim, diags)? {
+        Profile::Uniform(x) if x <= 0.0 => {
+            diags.push(Diagnostic::error(
+                e.value.as_ref().expect("read").span,
+                format!("`{}` must be positive, found {x}", e.key.value),
+            ));
+            None
+        }
+        p => Some(p),
+    }
 }

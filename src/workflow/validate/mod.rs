@@ -3,6 +3,7 @@
 //! are collected before giving up.
 
 mod body;
+mod deposit;
 mod material;
 pub mod reader;
 mod schedule;
@@ -15,7 +16,15 @@ use crate::config::Config;
 use reader::block_name;
 
 /// Top-level blocks; `simulation`, `material`, `body` and `run` are required.
-pub const TOP_LEVEL: &[&str] = &["simulation", "material", "body", "run", "output", "checkpoint"];
+pub const TOP_LEVEL: &[&str] = &[
+    "simulation",
+    "material",
+    "body",
+    "deposit",
+    "run",
+    "output",
+    "checkpoint",
+];
 
 /// Top-level entries grouped by kind.
 #[derive(Default)]
@@ -23,6 +32,7 @@ struct Parts<'a> {
     simulation: Option<&'a Entry>,
     materials: Vec<(String, &'a Entry)>,
     bodies: Vec<(String, &'a Entry)>,
+    deposits: Vec<(String, &'a Entry)>,
     run: Option<&'a Entry>,
     output: Option<&'a Entry>,
     checkpoint: Option<&'a Entry>,
@@ -61,6 +71,7 @@ fn group<'a>(doc: &'a Document, diags: &mut Diagnostics) -> Parts<'a> {
             "simulation" => single(&mut parts.simulation, e, diags),
             "material" => named(&mut parts.materials, e, diags),
             "body" => named(&mut parts.bodies, e, diags),
+            "deposit" => named(&mut parts.deposits, e, diags),
             "run" => single(&mut parts.run, e, diags),
             "output" => single(&mut parts.output, e, diags),
             "checkpoint" => single(&mut parts.checkpoint, e, diags),
@@ -118,6 +129,7 @@ pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<C
     // Bodies need the dimension and the materials to be checked.
     let sim = sim?;
     let bodies = body::resolve_all(&parts.bodies, &materials, &sim, diags);
+    let deposits = deposit::resolve_all(&parts.deposits, sim.dimensions, diags);
     if diags.len() > errors_before {
         return None;
     }
@@ -131,6 +143,7 @@ pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<C
         gravity: sim.gravity,
         materials: materials.into_iter().map(|(_, m)| m).collect(),
         bodies,
+        deposits,
         run: run?,
         output: output?,
         checkpoint: checkpoint?,

@@ -3,8 +3,10 @@
 //! unknown, with the nearest known key as a hint. Adding a key to the
 //! language is one call here.
 
+use crate::config::Profile;
 use crate::workflow::ast::{Block, Entry, Value, ValueKind};
 use crate::workflow::diagnostics::{did_you_mean, Diagnostic, Diagnostics};
+use crate::workflow::expr::Expr;
 use crate::workflow::source::Span;
 use crate::workflow::units::Dim;
 
@@ -255,13 +257,21 @@ pub fn vector_value(v: &Value, key: &str, dim: Dim, n: usize, diags: &mut Diagno
             for item in items {
                 match &item.kind {
                     ValueKind::Number { value, unit: None } => out.push(value * factor),
-                    ValueKind::Number { unit: Some(u), .. } => {
+                    // A component may carry its own unit: `(0 cm, 5 mm)`.
+                    ValueKind::Number { unit: Some(u), .. } if unit.is_some() => {
                         diags.push(
-                            Diagnostic::error(u.span, "a unit goes after the closing parenthesis of a vector")
-                                .with_hint("e.g. `(0, -9.81) m/s2`"),
+                            Diagnostic::error(
+                                u.span,
+                                "a vector's components carry units, or the vector does, not both",
+                            )
+                            .with_hint("e.g. `(0, -9.81) m/s2` or `(0 cm, 5 mm)`"),
                         );
                         ok = false;
                     }
+                    ValueKind::Number { .. } => match number_with_dim(item, dim, key, diags) {
+                        Some(x) => out.push(x),
+                        None => ok = false,
+                    },
                     _ => {
                         diags.push(Diagnostic::error(
                             item.span,
@@ -381,4 +391,77 @@ pub fn no_value(e: &Entry, diags: &mut Diagnostics) {
                 .with_hint(format!("write `{} {{ ... }}`", e.key.value)),
         );
     }
+}
+
+/// An expression string, parsed; errors point into the string.
+fn expression(v: &Value, s: &str, diags: &mut Diagnostics) -> Option<Expr> {
+    match Expr::parse(s) {
+        Ok(e) => Some(e),
+        Err((offset, msg)) => {
+            // +1 skips the opening quote.
+            let start = (v.span.start as usize + 1 + offset).min(v.span.end as usize);
+            diags.push(
+                Diagnostic::error(Span::new(v.span.source, start, start + 1), msg)
+                    .with_hint("expressions are in SI units and may use x, y, z, r, pi, + - * / ^ and sin cos exp tanh sqrt abs min max if"),
+            );
+            None
+        }
+    }
+}
+
+/// A uniform quantity, or an expression of position given as a string.
+pub fn profile(e: &Entry, dim: Dim, diags: &mut Diagnostics) -> Option<Profile> {
+    if let Some(
+        v @ Value {
+            kind: ValueKind::Str(s),
+            ..
+        },
+    ) = &e.value
+    {
+        no_block(e, diags);
+        return expression(v, s, diags).map(Profile::Expr);
+    }
+    quantity(e, dim, diags).map(Profile::Uniform)
+}
+
+/// A vector whose components are numbers or expression strings.
+pub fn profile_vector(e: &Entry, dim: Dim, n: usize, diags: &mut Diagnostics) -> Option<Vec<Profile>> {
+    let Some(
+        v @ Value {
+            kind: ValueKind::Tuple { items, unit: None },
+            ..
+        },
+    ) = &e.value
+    else {
+        return vector(e, dim, n, diags).map(|v| v.into_iter().map(Profile::Uniform).collect());
+    };
+    if !items.iter().any(|i| matches!(i.kind, ValueKind::Str(_))) {
+        return vector(e, dim, n, diags).map(|v| v.into_iter().map(Profile::Uniform).collect());
+    }
+    if items.len() != n {
+        diags.push(Diagnostic::error(
+            v.span,
+            format!("`{}` needs {n} components, found {}", e.key.value, items.len()),
+        ));
+        return None;
+    }
+    let mut out = Vec::with_capacity(n);
+    for item in items {
+        match &item.kind {
+            ValueKind::Str(s) => out.push(Profile::Expr(expression(item, s, diags)?)),
+            ValueKind::Number { value, unit: None } => out.push(Profile::Uniform(*value)),
+            _ => {
+                diags.push(Diagnostic::error(
+                    item.span,
+                    format!(
+                        "components of `{}` are numbers (SI) or expression strings, found {}",
+                        e.key.value,
+                        item.describe()
+                    ),
+                ));
+                return None;
+            }
+        }
+    }
+    Some(out)
 }

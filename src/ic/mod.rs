@@ -1,0 +1,191 @@
+//! Initial conditions: the particles of every body, laid on its lattice
+//! inside its region and the domain. Bodies are filled in order; a later
+//! body does not fill space an earlier one occupies.
+
+pub mod lattice;
+
+use crate::config::{Body, Config, Deposit, Region, Thermal};
+use crate::eos::EquationOfState;
+use crate::sph::particles::State;
+
+/// Whether `x` lies in the region (`halfspace` unclipped).
+pub fn contains<const D: usize>(region: &Region, x: &[f64; D]) -> bool {
+    match region {
+        Region::Box { min, max } => (0..D).all(|a| x[a] >= min[a] && x[a] < max[a]),
+        Region::Sphere { center, radius } => (0..D).map(|a| (x[a] - center[a]).powi(2)).sum::<f64>() <= radius * radius,
+        Region::Cylinder {
+            center,
+            axis,
+            radius,
+            length,
+        } => {
+            let t: f64 = (0..D).map(|a| (x[a] - center[a]) * axis[a]).sum();
+            let r2: f64 = (0..D).map(|a| (x[a] - center[a] - t * axis[a]).powi(2)).sum();
+            t.abs() <= 0.5 * length && r2 <= radius * radius
+        }
+        Region::Halfspace { point, normal } => (0..D).map(|a| (x[a] - point[a]) * normal[a]).sum::<f64>() <= 0.0,
+    }
+}
+
+/// Reference point the lattice is anchored to, and the region's bounding box.
+fn anchor_and_bounds<const D: usize>(body: &Body, config: &Config) -> ([f64; D], [f64; D], [f64; D]) {
+    let s = &body.lattice.spacing;
+    let (reference, mut lo, mut hi): (Vec<f64>, [f64; D], [f64; D]) = match &body.region {
+        Region::Box { min, max } => (min.clone(), arr(min), arr(max)),
+        Region::Sphere { center, radius } => (
+            center.clone(),
+            arr(center).map(|c| c - radius),
+            arr(center).map(|c| c + radius),
+        ),
+        Region::Cylinder {
+            center,
+            axis,
+            radius,
+            length,
+        } => {
+            let reach: Vec<f64> = axis.iter().map(|a| 0.5 * length * a.abs() + radius).collect();
+            (
+                center.clone(),
+                std::array::from_fn(|a| center[a] - reach[a]),
+                std::array::from_fn(|a| center[a] + reach[a]),
+            )
+        }
+        Region::Halfspace { point, .. } => (point.clone(), [f64::NEG_INFINITY; D], [f64::INFINITY; D]),
+    };
+    if let (Some(dmin), Some(dmax)) = (&config.domain.min, &config.domain.max) {
+        for a in 0..D {
+            lo[a] = lo[a].max(dmin[a]);
+            hi[a] = hi[a].min(dmax[a]);
+        }
+    }
+    let anchor = std::array::from_fn(|a| reference[a] + 0.5 * s[a]);
+    (anchor, lo, hi)
+}
+
+fn arr<const D: usize>(v: &[f64]) -> [f64; D] {
+    std::array::from_fn(|a| v[a])
+}
+
+/// Builds the initial state; errors name the body and the cause.
+pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
+    let mut s = State::<D>::default();
+    let periodic_max: Vec<bool> = config
+        .domain
+        .boundary
+        .iter()
+        .map(|b| *b == crate::config::Boundary::Periodic)
+        .collect();
+    for (b, body) in config.bodies.iter().enumerate() {
+        let eos = &config.materials[body.material].eos;
+        let site = body.lattice.spacing.iter().product::<f64>() * body.lattice.kind.site_volume_factor(D);
+        let (anchor, lo, hi) = anchor_and_bounds::<D>(body, config);
+        let h = config.kernel.eta(D) * site.powf(1.0 / D as f64);
+        let earlier = &config.bodies[..b];
+        let before = s.len();
+        let mut error = None;
+        lattice::sites::<D>(body.lattice.kind, &body.lattice.spacing, &anchor, &lo, &hi, |x| {
+            // The upper face of a periodic axis is the lower face's image.
+            if let Some(dmax) = &config.domain.max {
+                if (0..D).any(|a| periodic_max[a] && x[a] >= dmax[a]) {
+                    return;
+                }
+            }
+            if error.is_some() || !contains(&body.region, &x) || earlier.iter().any(|e| contains(&e.region, &x)) {
+                return;
+            }
+            let rho = body.density.at(&x);
+            let u = match &body.thermal {
+                Thermal::InternalEnergy(u) => Ok(u.at(&x)),
+                Thermal::Pressure(p) => eos.internal_energy(rho, p.at(&x)).map_err(|e| e.to_string()),
+            };
+            let bad = |what: &str, v: f64| format!("body `{}`: {what} is {v} at {x:?}", body.name);
+            let u = match u {
+                Ok(u) if u.is_finite() && u >= 0.0 => u,
+                Ok(u) => return error = Some(bad("the internal energy", u)),
+                Err(e) => return error = Some(format!("body `{}` at {x:?}: {e}", body.name)),
+            };
+            if !(rho.is_finite() && rho > 0.0) {
+                return error = Some(bad("the density", rho));
+            }
+            let v: [f64; D] = std::array::from_fn(|a| body.velocity[a].at(&x));
+            if v.iter().any(|c| !c.is_finite()) {
+                return error = Some(bad("the velocity", f64::NAN));
+            }
+            s.id.push(s.id.len() as u64);
+            s.body.push(b as u32);
+            s.material.push(body.material as u32);
+            s.mass.push(rho * site);
+            s.pos.push(x);
+            s.vel.push(v);
+            s.u.push(u);
+            s.rho.push(rho);
+            s.h.push(h);
+        });
+        if let Some(e) = error {
+            return Err(e);
+        }
+        if s.len() == before {
+            return Err(format!(
+                "body `{}` has no particles: no lattice site of spacing {:?} falls inside its region",
+                body.name, body.lattice.spacing
+            ));
+        }
+    }
+    for dep in &config.deposits {
+        deposit(&mut s, dep, config)?;
+    }
+    let n = s.len();
+    s.acc = vec![[0.0; D]; n];
+    s.du = vec![0.0; n];
+    s.drho = vec![0.0; n];
+    s.peak_pressure = vec![f64::NEG_INFINITY; n];
+    Ok(s)
+}
+
+/// Adds `dep.energy` as internal energy, weighted by the cubic spline of
+/// support `dep.radius` around the centre (minimum image on periodic axes).
+fn deposit<const D: usize>(s: &mut State<D>, dep: &Deposit, config: &Config) -> Result<(), String> {
+    // The M4 shape; its normalisation cancels in the weights.
+    let shape = |q: f64| {
+        if q >= 1.0 {
+            0.0
+        } else {
+            (1.0 - q).powi(3) - 4.0 * (0.5 - q).max(0.0).powi(3)
+        }
+    };
+    let period: Vec<f64> = (0..D)
+        .map(
+            |a| match (&config.domain.min, &config.domain.max, config.domain.boundary[a]) {
+                (Some(lo), Some(hi), crate::config::Boundary::Periodic) => hi[a] - lo[a],
+                _ => 0.0,
+            },
+        )
+        .collect();
+    let weights: Vec<f64> = s
+        .pos
+        .iter()
+        .map(|x| {
+            let r2: f64 = (0..D)
+                .map(|a| {
+                    let mut d = x[a] - dep.center[a];
+                    if period[a] > 0.0 {
+                        d -= period[a] * (d / period[a]).round();
+                    }
+                    d * d
+                })
+                .sum();
+            shape(r2.sqrt() / dep.radius)
+        })
+        .collect();
+    let total: f64 = weights.iter().zip(&s.mass).map(|(w, m)| w * m).sum();
+    if total <= 0.0 {
+        return Err(format!(
+            "deposit `{}`: no particle lies within {} m of {:?}; increase its radius",
+            dep.name, dep.radius, dep.center
+        ));
+    }
+    for (u, w) in s.u.iter_mut().zip(&weights) {
+        *u += dep.energy * w / total;
+    }
+    Ok(())
+}

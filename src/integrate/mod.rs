@@ -1,0 +1,82 @@
+//! Kick–drift–kick leapfrog with a global time step:
+//!   v_{n+½} = v_n + a_n Δt/2,  x_{n+1} = x_n + v_{n+½} Δt,
+//!   forces at x_{n+1} with the predicted v_n + a_n Δt (and u, ρ alike),
+//!   v_{n+1} = v_{n+½} + a_{n+1} Δt/2.
+//! The time step is the CFL condition on the signal velocity,
+//! Δt = C H_i / v_sig,i, and an acceleration limit Δt = C √(H_i/|a_i|).
+
+use crate::sph::particles::{Derived, State};
+use crate::tree::space::dot;
+use crate::tree::Space;
+use rayon::prelude::*;
+
+/// Half kick of velocity, energy and (where evolved) density.
+pub fn kick<const D: usize>(s: &mut State<D>, half_dt: f64, evolve_density: bool) {
+    (&mut s.vel, &s.acc).into_par_iter().for_each(|(v, a)| {
+        for k in 0..D {
+            v[k] += a[k] * half_dt;
+        }
+    });
+    (&mut s.u, &s.du).into_par_iter().for_each(|(u, du)| *u += du * half_dt);
+    if evolve_density {
+        (&mut s.rho, &s.drho)
+            .into_par_iter()
+            .for_each(|(rho, dr)| *rho += dr * half_dt);
+    }
+}
+
+/// Drift positions with the half-step velocities, wrapping periodic axes.
+pub fn drift<const D: usize>(s: &mut State<D>, dt: f64, space: &Space<D>) {
+    (&mut s.pos, &s.vel).into_par_iter().for_each(|(x, v)| {
+        for k in 0..D {
+            x[k] += v[k] * dt;
+        }
+        space.wrap(x);
+    });
+}
+
+/// The state at the end of the step as the force evaluation sees it:
+/// half-step values advanced by a further half kick with the old rates.
+pub fn predict<const D: usize>(s: &State<D>, d: &mut Derived<D>, half_dt: f64, evolve_density: bool) {
+    (&mut d.vel, &s.vel, &s.acc).into_par_iter().for_each(|(p, v, a)| {
+        for k in 0..D {
+            p[k] = v[k] + a[k] * half_dt;
+        }
+    });
+    (&mut d.u, &s.u, &s.du)
+        .into_par_iter()
+        .for_each(|(p, u, du)| *p = u + du * half_dt);
+    if evolve_density {
+        (&mut d.rho, &s.rho, &s.drho)
+            .into_par_iter()
+            .for_each(|(p, r, dr)| *p = r + dr * half_dt);
+    }
+}
+
+/// The largest stable step and the particle that sets it.
+pub fn timestep<const D: usize>(
+    s: &State<D>,
+    d: &Derived<D>,
+    cfl: f64,
+    support: impl Fn(f64) -> f64 + Sync,
+) -> (f64, usize) {
+    (0..s.len())
+        .into_par_iter()
+        .map(|i| {
+            let hs = support(s.h[i]);
+            let mut dt = f64::INFINITY;
+            if d.v_signal[i] > 0.0 {
+                dt = cfl * hs / d.v_signal[i];
+            }
+            let a = dot(&s.acc[i], &s.acc[i]).sqrt();
+            if a > 0.0 {
+                dt = dt.min(cfl * (hs / a).sqrt());
+            }
+            (dt, i)
+        })
+        // Ties resolve to the lowest index so the result is unique.
+        .reduce(
+            || (f64::INFINITY, usize::MAX),
+            |a, b| if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a },
+        )
+}

@@ -1,0 +1,104 @@
+//! Snapshot assembly: the engine's arrays, reordered by particle id and
+//! padded to three components, handed to the I/O layer.
+
+use super::simulation::Simulation;
+use crate::config::{Config, SNAPSHOT_FIELDS};
+use crate::io::{self, Field, IoError, Provenance, SnapshotHeader};
+use crate::kernel::Kernel;
+use crate::sph::Scheme;
+use crate::workflow::Workflow;
+use std::path::{Path, PathBuf};
+
+pub fn snapshot_path(dir: &Path, index: u32) -> PathBuf {
+    dir.join(format!("snapshot_{index:04}.h5"))
+}
+
+fn by_id<T: Copy>(order: &[usize], v: &[T]) -> Vec<T> {
+    order.iter().map(|&i| v[i]).collect()
+}
+
+fn padded<const D: usize>(order: &[usize], v: &[[f64; D]]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(3 * order.len());
+    for &i in order {
+        for a in 0..3 {
+            out.push(if a < D { v[i][a] } else { 0.0 });
+        }
+    }
+    out
+}
+
+/// Writes the current state of `sim` as one snapshot.
+pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
+    sim: &Simulation<D, K, S>,
+    workflow: &Workflow,
+    path: &Path,
+) -> Result<(), IoError> {
+    let config: &Config = &workflow.config;
+    let s = &sim.state;
+    let d = &sim.derived;
+    let mut order = vec![0usize; s.len()];
+    for (i, &id) in s.id.iter().enumerate() {
+        order[id as usize] = i;
+    }
+    let coords = padded(&order, &s.pos);
+    let vels = padded(&order, &s.vel);
+    let scalars: Vec<(&str, Vec<f64>)> = vec![
+        ("Masses", by_id(&order, &s.mass)),
+        ("Density", by_id(&order, &s.rho)),
+        ("InternalEnergy", by_id(&order, &s.u)),
+        ("SmoothingLength", by_id(&order, &s.h)),
+        ("Pressure", by_id(&order, &d.pressure)),
+        ("SoundSpeed", by_id(&order, &d.sound_speed)),
+        ("PeakPressure", by_id(&order, &s.peak_pressure)),
+    ];
+    let extra: Vec<(&str, Vec<f64>)> = sim
+        .scheme
+        .output_fields(d)
+        .into_iter()
+        .map(|(n, v)| (n, by_id(&order, &v)))
+        .collect();
+    let ids = by_id(&order, &s.id);
+    let mat = by_id(&order, &s.material);
+    let body = by_id(&order, &s.body);
+    let wanted = |name: &str| {
+        config.output.fields.is_empty()
+            || config.output.fields.iter().any(|f| f == name)
+            || !SNAPSHOT_FIELDS.contains(&name)
+    };
+    let mut fields = vec![Field::f64("Coordinates", &coords, 3), Field::u64("ParticleIDs", &ids)];
+    if wanted("Velocities") {
+        fields.push(Field::f64("Velocities", &vels, 3));
+    }
+    for (name, v) in scalars.iter().chain(&extra) {
+        if wanted(name) {
+            fields.push(Field::f64(name, v, 1));
+        }
+    }
+    if wanted("MaterialID") {
+        fields.push(Field::u32("MaterialID", &mat));
+    }
+    if wanted("BodyID") {
+        fields.push(Field::u32("BodyID", &body));
+    }
+    let mut box_size = [0.0; 3];
+    if let (Some(lo), Some(hi)) = (&config.domain.min, &config.domain.max) {
+        for a in 0..D {
+            box_size[a] = hi[a] - lo[a];
+        }
+    }
+    let header = SnapshotHeader {
+        time: sim.time,
+        step: sim.step,
+        dimension: D,
+        box_size,
+        scheme: S::NAME.to_string(),
+        num_part: s.len() as u64,
+    };
+    let resolved = config.to_ron();
+    let prov = Provenance {
+        workflow_source: &workflow.source,
+        resolved_config: &resolved,
+        materials: &config.materials,
+    };
+    io::write_snapshot(path, &header, &fields, &prov)
+}

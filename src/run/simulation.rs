@@ -1,0 +1,277 @@
+//! The engine: particle state, tree, neighbour lists and the time step,
+//! generic over dimension, kernel and scheme. It calls the scheme's passes
+//! but holds no physics of its own.
+
+use crate::eos::Eos;
+use crate::integrate;
+use crate::kernel::Kernel;
+use crate::sph::density::{self, Smoothing};
+use crate::sph::particles::{Derived, State};
+use crate::sph::viscosity::Viscosity;
+use crate::sph::{force, Failure, Scheme};
+use crate::tree::{self, Neighbours, Space, Tree};
+use rayon::prelude::*;
+use std::marker::PhantomData;
+use std::time::Instant;
+
+/// Neighbour lists reach this factor beyond each particle's support, so
+/// that h can grow during its iteration without a new search.
+const SKIN: f64 = 1.15;
+/// Re-sort along the Morton curve once particles may have moved this
+/// fraction of the mean support since the last sort.
+const RESORT_FRACTION: f64 = 0.25;
+
+#[derive(Clone, Copy, Debug)]
+pub struct Settings<const D: usize> {
+    pub cfl: f64,
+    pub smoothing: Smoothing,
+    pub viscosity: Viscosity,
+    pub gravity: Option<[f64; D]>,
+}
+
+/// Seconds spent per part of the step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timings {
+    pub tree: f64,
+    pub neighbours: f64,
+    pub density: f64,
+    pub force: f64,
+    pub integration: f64,
+    pub io: f64,
+}
+
+pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
+    pub state: State<D>,
+    pub derived: Derived<D>,
+    pub space: Space<D>,
+    pub scheme: S,
+    pub eos: Vec<Eos>,
+    pub settings: Settings<D>,
+    pub time: f64,
+    pub step: u64,
+    pub timings: Timings,
+    tree: Tree<D>,
+    neighbours: Neighbours,
+    moved_since_sort: f64,
+    kernel: PhantomData<K>,
+}
+
+impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
+    /// Sets up the engine and evaluates the forces of the initial state.
+    pub fn new(
+        state: State<D>,
+        space: Space<D>,
+        scheme: S,
+        eos: Vec<Eos>,
+        settings: Settings<D>,
+    ) -> Result<Self, Failure> {
+        let mut sim = Simulation {
+            state,
+            derived: Derived::default(),
+            space,
+            scheme,
+            eos,
+            settings,
+            time: 0.0,
+            step: 0,
+            timings: Timings::default(),
+            tree: Tree::default(),
+            neighbours: Neighbours::default(),
+            moved_since_sort: f64::INFINITY,
+            kernel: PhantomData,
+        };
+        sim.derived.resize(sim.state.len());
+        sim.sort_if_needed();
+        integrate::predict(&sim.state, &mut sim.derived, 0.0, true);
+        sim.evaluate()?;
+        Ok(sim)
+    }
+
+    pub fn neighbours(&self) -> &Neighbours {
+        &self.neighbours
+    }
+
+    fn sort_if_needed(&mut self) {
+        let n = self.state.len();
+        let mean_support = self.state.h.iter().map(|&h| K::support(h)).sum::<f64>() / n.max(1) as f64;
+        if self.moved_since_sort < RESORT_FRACTION * mean_support {
+            return;
+        }
+        let t = Instant::now();
+        let order = tree::morton_order(&self.state.pos, &self.state.id);
+        self.state.permute(&order);
+        self.tree = Tree::build(&self.state.pos);
+        self.moved_since_sort = 0.0;
+        self.timings.tree += t.elapsed().as_secs_f64();
+    }
+
+    /// Density, thermodynamics and forces at the current positions and the
+    /// predicted velocities, energies and densities in `derived`.
+    fn evaluate(&mut self) -> Result<(), Failure> {
+        let (s, d) = (&mut self.state, &mut self.derived);
+        for (r, &h) in d.search_radius.iter_mut().zip(&s.h) {
+            *r = SKIN * K::support(h);
+        }
+        self.scheme.weights(s, d, &self.eos);
+        for attempt in 0.. {
+            let t = Instant::now();
+            self.tree.refresh(&s.pos, &d.search_radius);
+            let t1 = Instant::now();
+            self.timings.tree += (t1 - t).as_secs_f64();
+            self.neighbours = self.tree.neighbours(&self.space, &s.pos, &d.search_radius);
+            let t2 = Instant::now();
+            self.timings.neighbours += (t2 - t1).as_secs_f64();
+            let outcome = density::pass::<D, K>(&self.space, &self.neighbours, s, d, self.settings.smoothing)?;
+            self.timings.density += t2.elapsed().as_secs_f64();
+            match outcome {
+                Ok(()) => break,
+                Err(density::Overflow(list)) => {
+                    if attempt >= 12 {
+                        let i = list[0];
+                        return Err(Failure {
+                            index: i,
+                            quantity: "h",
+                            value: s.h[i],
+                            reason: "the smoothing length keeps growing (h runaway)",
+                        });
+                    }
+                    tracing::debug!("{} particles outgrew their neighbour search; widening it", list.len());
+                    for i in list {
+                        d.search_radius[i] *= 1.5;
+                    }
+                }
+            }
+        }
+        let t = Instant::now();
+        self.scheme.close(s, d, &self.eos);
+        if !S::EVOLVES_DENSITY {
+            s.rho.copy_from_slice(&d.rho);
+        }
+        let av = self.settings.viscosity;
+        (&mut d.av_limiter, &d.div_v, &d.curl_v, &d.sound_speed, &s.h)
+            .into_par_iter()
+            .for_each(|(l, div, curl, c, h)| *l = av.limiter(*div, *curl, *c, *h));
+        force::pass::<D, K>(&self.space, &self.neighbours, s, d, av, S::EVOLVES_DENSITY);
+        if let Some(g) = self.settings.gravity {
+            s.acc.par_iter_mut().for_each(|a| {
+                for k in 0..D {
+                    a[k] += g[k];
+                }
+            });
+        }
+        (&mut s.peak_pressure, &d.pressure)
+            .into_par_iter()
+            .for_each(|(peak, p)| *peak = peak.max(*p));
+        self.timings.force += t.elapsed().as_secs_f64();
+        check_finite(s, d)
+    }
+
+    /// The stable time step and the index of the particle that sets it.
+    pub fn stable_dt(&self) -> (f64, usize) {
+        integrate::timestep(&self.state, &self.derived, self.settings.cfl, K::support)
+    }
+
+    /// One kick–drift–kick step of length `dt`.
+    pub fn advance(&mut self, dt: f64) -> Result<(), Failure> {
+        self.sort_if_needed();
+        let t = Instant::now();
+        let half = 0.5 * dt;
+        let evolve = S::EVOLVES_DENSITY;
+        let vmax = self
+            .state
+            .vel
+            .par_iter()
+            .map(|v| tree::space::dot(v, v))
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
+        integrate::kick(&mut self.state, half, evolve);
+        integrate::drift(&mut self.state, dt, &self.space);
+        integrate::predict(&self.state, &mut self.derived, half, evolve);
+        self.moved_since_sort += vmax * dt;
+        self.timings.integration += t.elapsed().as_secs_f64();
+        self.evaluate()?;
+        let t = Instant::now();
+        integrate::kick(&mut self.state, half, evolve);
+        self.timings.integration += t.elapsed().as_secs_f64();
+        self.time += dt;
+        self.step += 1;
+        check_state(&self.state, &self.eos)
+    }
+}
+
+fn first_bad<T: Sync>(v: &[T], bad: impl Fn(&T) -> bool + Sync + Send) -> Option<usize> {
+    v.par_iter().position_first(bad)
+}
+
+/// NaN or infinity in anything the forces produced.
+fn check_finite<const D: usize>(s: &State<D>, d: &Derived<D>) -> Result<(), Failure> {
+    let fail = |index, quantity, value: f64| {
+        Err(Failure {
+            index,
+            quantity,
+            value,
+            reason: "is not finite",
+        })
+    };
+    if let Some(i) = first_bad(&s.acc, |a| a.iter().any(|x| !x.is_finite())) {
+        return fail(
+            i,
+            "acceleration",
+            s.acc[i].iter().copied().find(|x| !x.is_finite()).unwrap_or(f64::NAN),
+        );
+    }
+    if let Some(i) = first_bad(&s.du, |x| !x.is_finite()) {
+        return fail(i, "du/dt", s.du[i]);
+    }
+    if let Some(i) = first_bad(&d.pressure, |x| !x.is_finite()) {
+        return fail(i, "pressure", d.pressure[i]);
+    }
+    if let Some(i) = first_bad(&d.weight_sum, |x| !(x.is_finite() && *x > 0.0)) {
+        return Err(Failure {
+            index: i,
+            quantity: "kernel sum",
+            value: d.weight_sum[i],
+            reason: "is not positive",
+        });
+    }
+    Ok(())
+}
+
+/// Positivity and finiteness of the evolved state after a step.
+fn check_state<const D: usize>(s: &State<D>, eos: &[Eos]) -> Result<(), Failure> {
+    if let Some(i) = first_bad(&s.pos, |x| x.iter().any(|v| !v.is_finite())) {
+        return Err(Failure {
+            index: i,
+            quantity: "position",
+            value: f64::NAN,
+            reason: "is not finite",
+        });
+    }
+    if let Some(i) = first_bad(&s.rho, |x| !(x.is_finite() && *x > 0.0)) {
+        return Err(Failure {
+            index: i,
+            quantity: "density",
+            value: s.rho[i],
+            reason: "is not positive",
+        });
+    }
+    if let Some(i) = (0..s.len()).into_par_iter().position_first(|i| {
+        let u = s.u[i];
+        // Condensed matter sits at u = 0 when cold; round-off below zero
+        // there is not a failure. Gases need u > 0.
+        let floor = if eos[s.material[i] as usize].reference_density().is_some() {
+            -1e-3 * (1.0 + s.u[i].abs())
+        } else {
+            0.0
+        };
+        !(u.is_finite() && u >= floor)
+    }) {
+        return Err(Failure {
+            index: i,
+            quantity: "internal energy",
+            value: s.u[i],
+            reason: "is negative",
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,230 @@
+//! The density pass: each particle's smoothing length is iterated to
+//! consistency with its own kernel sum, h = η (w_i / w̄_i)^(1/D), by a
+//! safeguarded Newton iteration; then the grad-h factor, ∇·v and |∇×v|.
+
+use super::particles::{Derived, State};
+use super::Failure;
+use crate::kernel::Kernel;
+use crate::tree::space::dot;
+use crate::tree::{Neighbours, Space};
+use rayon::prelude::*;
+
+/// Settings of the smoothing-length iteration.
+#[derive(Clone, Copy, Debug)]
+pub struct Smoothing {
+    pub eta: f64,
+    pub h_min: f64,
+    pub h_max: f64,
+}
+
+const MAX_ITER: usize = 60;
+const TOLERANCE: f64 = 1e-10;
+
+/// h, w̄, f, ∇·v and |∇×v| of one particle.
+type Solved = (f64, f64, f64, f64, f64);
+
+/// Result of the pass for the particles whose support outgrew their
+/// neighbour-list radius: they need longer lists.
+pub struct Overflow(pub Vec<usize>);
+
+/// Runs the pass. On return `s.h`, `d.weight_sum`, `d.grad_h`, `d.div_v` and
+/// `d.curl_v` hold the new values, unless some particles overflowed.
+pub fn pass<const D: usize, K: Kernel<D>>(
+    space: &Space<D>,
+    nb: &Neighbours,
+    s: &mut State<D>,
+    d: &mut Derived<D>,
+    set: Smoothing,
+) -> Result<Result<(), Overflow>, Failure> {
+    let pos = &s.pos;
+    let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
+    let results: Vec<Result<Solved, (bool, Failure)>> = (0..s.len())
+        .into_par_iter()
+        .map_init(Vec::new, |r2: &mut Vec<f64>, i| {
+            let nbrs = nb.of(i);
+            r2.clear();
+            r2.extend(nbrs.iter().map(|&j| {
+                let dx = space.separation(&pos[i], &pos[j as usize]);
+                dot(&dx, &dx)
+            }));
+            let h = solve_h::<D, K>(s.h[i], w[i], nbrs, r2, w, radius[i], set, i)?;
+            let (sum, dsum) = sums::<D, K>(h, w[i], nbrs, r2, w);
+            let omega = 1.0 + h / (D as f64 * sum) * dsum;
+            let f = 1.0 / omega;
+            if !(f.is_finite() && f > 0.0) {
+                return Err((
+                    false,
+                    Failure {
+                        index: i,
+                        quantity: "grad-h factor",
+                        value: f,
+                        reason: "the smoothing-length correction is not positive",
+                    },
+                ));
+            }
+            let (div, curl) = div_curl::<D, K>(space, i, h, f, sum, nbrs, pos, vel, w);
+            Ok((h, sum, f, div, curl))
+        })
+        .collect();
+    let mut overflow = Vec::new();
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Ok((h, sum, f, div, curl)) => {
+                s.h[i] = h;
+                d.weight_sum[i] = sum;
+                d.grad_h[i] = f;
+                d.div_v[i] = div;
+                d.curl_v[i] = curl;
+            }
+            Err((true, _)) => overflow.push(i),
+            Err((false, failure)) => return Err(failure),
+        }
+    }
+    if overflow.is_empty() {
+        Ok(Ok(()))
+    } else {
+        Ok(Err(Overflow(overflow)))
+    }
+}
+
+/// Σ_j w_j W(r_ij, h) and Σ_j w_j ∂W/∂h, self term included.
+#[inline]
+fn sums<const D: usize, K: Kernel<D>>(h: f64, wi: f64, nbrs: &[u32], r2: &[f64], w: &[f64]) -> (f64, f64) {
+    let support2 = K::support(h) * K::support(h);
+    let mut sum = wi * K::w(0.0, h);
+    let mut dsum = wi * K::dw_dh(0.0, h);
+    for (&j, &q) in nbrs.iter().zip(r2) {
+        if q < support2 {
+            let r = q.sqrt();
+            let wj = w[j as usize];
+            sum += wj * K::w(r, h);
+            dsum += wj * K::dw_dh(r, h);
+        }
+    }
+    (sum, dsum)
+}
+
+/// Solves h^D w̄(h) = w_i η^D, keeping the support within `radius`.
+#[allow(clippy::too_many_arguments)]
+fn solve_h<const D: usize, K: Kernel<D>>(
+    h0: f64,
+    wi: f64,
+    nbrs: &[u32],
+    r2: &[f64],
+    w: &[f64],
+    radius: f64,
+    set: Smoothing,
+    i: usize,
+) -> Result<f64, (bool, Failure)> {
+    let dim = D as i32;
+    let target = wi * set.eta.powi(dim);
+    let h_cap = (radius / K::GAMMA).min(set.h_max);
+    let residual = |h: f64| {
+        let (sum, dsum) = sums::<D, K>(h, wi, nbrs, r2, w);
+        let hd = h.powi(dim);
+        (sum * hd - target, dsum * hd + D as f64 * sum * hd / h)
+    };
+    let (mut lo, mut hi) = (set.h_min, f64::INFINITY);
+    let mut h = h0.clamp(set.h_min, h_cap);
+    for _ in 0..MAX_ITER {
+        let (f, df) = residual(h);
+        if f < 0.0 {
+            lo = lo.max(h);
+        } else {
+            hi = hi.min(h);
+        }
+        let mut next = if df > 0.0 { h - f / df } else { h * 1.26 };
+        // Keep Newton inside the bracket and within a factor per step.
+        next = next.clamp(0.7 * h, 1.4 * h);
+        if next <= lo || next >= hi {
+            next = if hi.is_finite() {
+                0.5 * (lo.max(set.h_min) + hi)
+            } else {
+                1.26 * h
+            };
+        }
+        if next >= h_cap {
+            if residual(h_cap).0 < 0.0 {
+                // The solution lies beyond the cap: clamp at h_max, or ask
+                // for a longer neighbour list.
+                if h_cap >= set.h_max {
+                    return Ok(set.h_max);
+                }
+                return Err((
+                    true,
+                    Failure {
+                        index: i,
+                        quantity: "h",
+                        value: h,
+                        reason: "support outgrew the neighbour search",
+                    },
+                ));
+            }
+            hi = hi.min(h_cap);
+            next = 0.5 * (lo.max(set.h_min) + hi);
+        }
+        if next <= set.h_min {
+            return Ok(set.h_min);
+        }
+        if (next - h).abs() <= TOLERANCE * h {
+            return Ok(next);
+        }
+        h = next;
+    }
+    Err((
+        false,
+        Failure {
+            index: i,
+            quantity: "h",
+            value: h,
+            reason: "the smoothing length did not converge",
+        },
+    ))
+}
+
+/// ∇·v_i = −(f_i/w̄_i) Σ_j w_j v_ij·∇W_ij(h_i), and |∇×v_i| likewise.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn div_curl<const D: usize, K: Kernel<D>>(
+    space: &Space<D>,
+    i: usize,
+    h: f64,
+    f: f64,
+    sum: f64,
+    nbrs: &[u32],
+    pos: &[[f64; D]],
+    vel: &[[f64; D]],
+    w: &[f64],
+) -> (f64, f64) {
+    let support = K::support(h);
+    let mut div = 0.0;
+    let mut curl = [0.0f64; 3];
+    for &j in nbrs {
+        let j = j as usize;
+        let dx = space.separation(&pos[i], &pos[j]);
+        let r2 = dot(&dx, &dx);
+        if r2 >= support * support || r2 == 0.0 {
+            continue;
+        }
+        let r = r2.sqrt();
+        let g = w[j] * K::dw_dr(r, h) / r;
+        let mut dv = [0.0; D];
+        for a in 0..D {
+            dv[a] = vel[i][a] - vel[j][a];
+        }
+        div += g * dot(&dv, &dx);
+        // (v_ij × r_ij); D is a compile-time constant here.
+        if D == 2 {
+            curl[2] += g * (dv[0] * dx[1] - dv[1] * dx[0]);
+        } else if D == 3 {
+            curl[0] += g * (dv[1] * dx[2] - dv[2] * dx[1]);
+            curl[1] += g * (dv[2] * dx[0] - dv[0] * dx[2]);
+            curl[2] += g * (dv[0] * dx[1] - dv[1] * dx[0]);
+        }
+    }
+    let scale = f / sum;
+    (
+        -scale * div,
+        scale * (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt(),
+    )
+}

@@ -1,0 +1,116 @@
+//! The force pass: pairwise-antisymmetric momentum and energy equations in
+//! the shared form of the module docs, plus artificial viscosity. Each pair
+//! is evaluated from both sides with the same symmetric expression, so the
+//! forces cancel exactly and sums run in a fixed (Morton) order.
+
+use super::particles::{Derived, State};
+use super::viscosity::Viscosity;
+use crate::kernel::Kernel;
+use crate::tree::space::dot;
+use crate::tree::{Neighbours, Space};
+use rayon::prelude::*;
+
+/// Writes `s.acc`, `s.du` and `d.v_signal` (and `s.drho` where density is evolved).
+pub fn pass<const D: usize, K: Kernel<D>>(
+    space: &Space<D>,
+    nb: &Neighbours,
+    s: &mut State<D>,
+    d: &mut Derived<D>,
+    av: Viscosity,
+    evolve_density: bool,
+) {
+    let inputs = Inputs {
+        pos: &s.pos,
+        h: &s.h,
+        mass: &s.mass,
+        weight: &d.weight,
+        coef: &d.force_coef,
+        vel: &d.vel,
+        rho: &d.rho,
+        sound_speed: &d.sound_speed,
+        limiter: &d.av_limiter,
+    };
+    (&mut s.acc, &mut s.du, &mut d.v_signal)
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(i, (acc, du, vsig))| {
+            (*acc, *du, *vsig) = pair_sums::<D, K>(space, i, nb.of(i), &inputs, av);
+        });
+    if evolve_density {
+        // Continuity: dρ/dt = −ρ ∇·v.
+        (&mut s.drho, &d.rho, &d.div_v)
+            .into_par_iter()
+            .for_each(|(dr, rho, div)| *dr = -rho * div);
+    }
+}
+
+/// What the force pass reads.
+struct Inputs<'a, const D: usize> {
+    pos: &'a [[f64; D]],
+    h: &'a [f64],
+    mass: &'a [f64],
+    weight: &'a [f64],
+    coef: &'a [f64],
+    vel: &'a [[f64; D]],
+    rho: &'a [f64],
+    sound_speed: &'a [f64],
+    limiter: &'a [f64],
+}
+
+#[inline]
+fn pair_sums<const D: usize, K: Kernel<D>>(
+    space: &Space<D>,
+    i: usize,
+    nbrs: &[u32],
+    p: &Inputs<D>,
+    av: Viscosity,
+) -> ([f64; D], f64, f64) {
+    let (pos, h, mass, w, g, vel) = (p.pos, p.h, p.mass, p.weight, p.coef, p.vel);
+    let (rho, c, lim) = (p.rho, p.sound_speed, p.limiter);
+    let hi = h[i];
+    let support_i = K::support(hi);
+    let mut acc = [0.0; D];
+    let mut du_pressure = 0.0;
+    let mut du_visc = 0.0;
+    let mut vsig_max = 2.0 * c[i];
+    for &j in nbrs {
+        let j = j as usize;
+        let dx = space.separation(&pos[i], &pos[j]);
+        let r2 = dot(&dx, &dx);
+        let hj = h[j];
+        let support_j = K::support(hj);
+        if r2 == 0.0 || (r2 >= support_i * support_i && r2 >= support_j * support_j) {
+            continue;
+        }
+        let r = r2.sqrt();
+        let gi = if r < support_i { K::dw_dr(r, hi) / r } else { 0.0 };
+        let gj = if r < support_j { K::dw_dr(r, hj) / r } else { 0.0 };
+        let mut dv = [0.0; D];
+        for a in 0..D {
+            dv[a] = vel[i][a] - vel[j][a];
+        }
+        let vdotr = dot(&dv, &dx);
+        // Pressure (or DISPH volume) terms.
+        let sym = g[i] * gi + g[j] * gj;
+        let pair = w[j] * sym;
+        du_pressure += w[j] * gi * vdotr;
+        // Viscosity for approaching pairs.
+        let mut visc = 0.0;
+        if vdotr < 0.0 {
+            let wij = vdotr / r;
+            let vsig = av.signal(c[i], c[j], wij);
+            vsig_max = vsig_max.max(vsig);
+            let pi = av.pi(vsig, wij, 0.5 * (rho[i] + rho[j]), 0.5 * (lim[i] + lim[j]));
+            visc = mass[j] * pi * 0.5 * (gi + gj);
+            du_visc += 0.5 * visc * vdotr;
+        } else {
+            vsig_max = vsig_max.max(c[i] + c[j]);
+        }
+        let scale = w[i] / mass[i] * pair + visc;
+        for a in 0..D {
+            acc[a] -= scale * dx[a];
+        }
+    }
+    let du = w[i] / mass[i] * g[i] * du_pressure + du_visc;
+    (acc, du, vsig_max)
+}

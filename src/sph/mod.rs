@@ -1,0 +1,52 @@
+//! The SPH physics that plugs into the engine: a [`Scheme`] supplies the
+//! weight each particle carries into the kernel sums and closes the
+//! thermodynamics; the density and force passes are written once, generic
+//! over dimension, kernel and scheme.
+//!
+//! Both schemes share one form (Hopkins 2013): with weights w (the mass in
+//! SSPH, Y = p^α ΔV in DISPH), kernel sums w̄_i = Σ_j w_j W_ij(h_i), the
+//! grad-h factors f_i and coefficients g_i,
+//!   m_i dv_i/dt = −Σ_j w_i w_j [g_i ∇_i W_ij(h_i) + g_j ∇_i W_ij(h_j)],
+//!   m_i du_i/dt =  Σ_j w_i w_j g_i v_ij·∇_i W_ij(h_i),
+//! plus artificial viscosity. SSPH has g = f P/ρ² (Springel & Hernquist
+//! 2002); DISPH has g = f ȳ^(1/α−2) (Saitoh & Makino 2013).
+
+pub mod density;
+pub mod disph;
+pub mod force;
+pub mod particles;
+pub mod ssph;
+pub mod viscosity;
+
+use crate::eos::Eos;
+use particles::{Derived, State};
+
+pub use disph::Disph;
+pub use ssph::Ssph;
+
+/// A formulation of SPH: its weights and how it closes the thermodynamics.
+pub trait Scheme: Clone + Send + Sync + 'static {
+    const NAME: &'static str;
+    /// Whether ρ is integrated with the continuity equation rather than summed.
+    const EVOLVES_DENSITY: bool;
+
+    /// Sets `d.weight` at the predicted state, before the density pass.
+    fn weights<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]);
+
+    /// After the kernel sums: the density (where summed), pressure, sound
+    /// speed and force coefficient of every particle.
+    fn close<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]);
+
+    /// Scheme-specific snapshot datasets.
+    fn output_fields<const D: usize>(&self, d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)>;
+}
+
+/// A quantity that went wrong at one particle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Failure {
+    /// Index into the current (sorted) arrays.
+    pub index: usize,
+    pub quantity: &'static str,
+    pub value: f64,
+    pub reason: &'static str,
+}

@@ -1,0 +1,106 @@
+//! Particle storage as structure of arrays. The integrator's state (what a
+//! checkpoint must hold) is separated from what each step derives from it.
+
+/// Evolved state: everything carried from one step to the next.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct State<const D: usize> {
+    /// Stable for the whole run; snapshots are written in id order.
+    pub id: Vec<u64>,
+    pub body: Vec<u32>,
+    pub material: Vec<u32>,
+    pub mass: Vec<f64>,
+    pub pos: Vec<[f64; D]>,
+    pub vel: Vec<[f64; D]>,
+    /// Specific internal energy.
+    pub u: Vec<f64>,
+    /// Mass density: summed each step (SSPH) or evolved (DISPH).
+    pub rho: Vec<f64>,
+    pub h: Vec<f64>,
+    /// Time derivatives from the last force evaluation (used by the next kick).
+    pub acc: Vec<[f64; D]>,
+    pub du: Vec<f64>,
+    pub drho: Vec<f64>,
+    /// Largest pressure each particle has felt.
+    pub peak_pressure: Vec<f64>,
+}
+
+/// Quantities derived from the state at each force evaluation.
+#[derive(Clone, Debug, Default)]
+pub struct Derived<const D: usize> {
+    /// Predicted velocity, energy and density at the end of the drift.
+    pub vel: Vec<[f64; D]>,
+    pub u: Vec<f64>,
+    pub rho: Vec<f64>,
+    pub pressure: Vec<f64>,
+    pub sound_speed: Vec<f64>,
+    /// Scheme weight: the mass (SSPH) or Y = p^α ΔV (DISPH).
+    pub weight: Vec<f64>,
+    /// Kernel sum of the weights: ρ (SSPH) or ȳ (DISPH).
+    pub weight_sum: Vec<f64>,
+    /// Grad-h factor f = 1/Ω.
+    pub grad_h: Vec<f64>,
+    /// Scheme force coefficient (f P/ρ² for SSPH, f ȳ^(1/α−2) for DISPH).
+    pub force_coef: Vec<f64>,
+    pub div_v: Vec<f64>,
+    pub curl_v: Vec<f64>,
+    /// Artificial-viscosity limiter (Balsara 1995), 1 when off.
+    pub av_limiter: Vec<f64>,
+    /// Largest signal velocity over neighbours.
+    pub v_signal: Vec<f64>,
+    /// Neighbour search radius used for the current lists.
+    pub search_radius: Vec<f64>,
+}
+
+impl<const D: usize> State<D> {
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Reorders every array: element `k` becomes the old element `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            let new: Vec<T> = order.iter().map(|&i| v[i as usize]).collect();
+            *v = new;
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.body, order);
+        apply(&mut self.material, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.pos, order);
+        apply(&mut self.vel, order);
+        apply(&mut self.u, order);
+        apply(&mut self.rho, order);
+        apply(&mut self.h, order);
+        apply(&mut self.acc, order);
+        apply(&mut self.du, order);
+        apply(&mut self.drho, order);
+        apply(&mut self.peak_pressure, order);
+    }
+}
+
+impl<const D: usize> Derived<D> {
+    pub fn resize(&mut self, n: usize) {
+        self.vel.resize(n, [0.0; D]);
+        for v in [
+            &mut self.u,
+            &mut self.rho,
+            &mut self.pressure,
+            &mut self.sound_speed,
+            &mut self.weight,
+            &mut self.weight_sum,
+            &mut self.grad_h,
+            &mut self.force_coef,
+            &mut self.div_v,
+            &mut self.curl_v,
+            &mut self.av_limiter,
+            &mut self.v_signal,
+            &mut self.search_radius,
+        ] {
+            v.resize(n, 0.0);
+        }
+    }
+}

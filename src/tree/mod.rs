@@ -1,0 +1,398 @@
+//! The 2^D-ary tree (binary, quad, oct) over particles sorted along the
+//! Morton curve, and the neighbour search built on it. The tree knows
+//! positions and search radii only, nothing of the physics.
+
+pub mod morton;
+pub mod space;
+
+use rayon::prelude::*;
+pub use space::Space;
+
+/// Particles per leaf at most.
+pub const LEAF_SIZE: usize = 12;
+
+#[derive(Clone, Debug)]
+struct Node<const D: usize> {
+    start: u32,
+    end: u32,
+    /// Children occupy `first_child .. first_child + n_children`; 0 children = leaf.
+    first_child: u32,
+    n_children: u32,
+    lo: [f64; D],
+    hi: [f64; D],
+    /// Largest search radius of the particles below.
+    rmax: f64,
+}
+
+/// Tree over a particle array already sorted by Morton key.
+#[derive(Clone, Debug, Default)]
+pub struct Tree<const D: usize> {
+    nodes: Vec<Node<D>>,
+    leaves: Vec<u32>,
+}
+
+/// Neighbour lists in compressed rows: the neighbours of particle `i` are
+/// `list[offsets[i]..offsets[i + 1]]`, in increasing index (Morton) order,
+/// without `i` itself.
+#[derive(Clone, Debug, Default)]
+pub struct Neighbours {
+    pub offsets: Vec<u32>,
+    pub list: Vec<u32>,
+}
+
+impl Neighbours {
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.list[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    pub fn mean(&self) -> f64 {
+        let n = self.offsets.len().saturating_sub(1);
+        if n == 0 {
+            0.0
+        } else {
+            self.list.len() as f64 / n as f64
+        }
+    }
+}
+
+/// The permutation that sorts positions along the Morton curve (ties broken
+/// by id, so the order is unique), with the bounding box used for the keys.
+pub fn morton_order<const D: usize>(pos: &[[f64; D]], ids: &[u64]) -> Vec<u32> {
+    let mut lo = [f64::INFINITY; D];
+    let mut hi = [f64::NEG_INFINITY; D];
+    for x in pos {
+        for a in 0..D {
+            lo[a] = lo[a].min(x[a]);
+            hi[a] = hi[a].max(x[a]);
+        }
+    }
+    let extent = (0..D).map(|a| hi[a] - lo[a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let cells = (1u64 << morton::bits_per_axis(D)) as f64;
+    let inv_cell = cells / (extent * (1.0 + 1e-12));
+    let mut keyed: Vec<(u64, u64, u32)> = pos
+        .par_iter()
+        .zip(ids.par_iter())
+        .enumerate()
+        .map(|(i, (x, &id))| (morton::key(x, &lo, inv_cell), id, i as u32))
+        .collect();
+    keyed.par_sort_unstable();
+    keyed.into_iter().map(|(_, _, i)| i).collect()
+}
+
+impl<const D: usize> Tree<D> {
+    /// Builds the topology from the keys of `pos` (already in Morton order).
+    pub fn build(pos: &[[f64; D]]) -> Self {
+        let n = pos.len();
+        let mut tree = Tree {
+            nodes: Vec::with_capacity(2 * n / LEAF_SIZE + 8),
+            leaves: Vec::new(),
+        };
+        if n == 0 {
+            return tree;
+        }
+        // Recompute keys over the current bounding box; ranges of equal key
+        // prefix are contiguous because the array is sorted by them.
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for x in pos {
+            for a in 0..D {
+                lo[a] = lo[a].min(x[a]);
+                hi[a] = hi[a].max(x[a]);
+            }
+        }
+        let extent = (0..D).map(|a| hi[a] - lo[a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        let cells = (1u64 << morton::bits_per_axis(D)) as f64;
+        let inv_cell = cells / (extent * (1.0 + 1e-12));
+        let keys: Vec<u64> = pos.par_iter().map(|x| morton::key(x, &lo, inv_cell)).collect();
+        let sorted = keys.windows(2).all(|w| w[0] <= w[1]);
+        tree.nodes.push(Node::new(0, n as u32));
+        if sorted {
+            tree.split(0, 0, &keys);
+        } else {
+            // Positions moved since the sort: split by index ranges instead,
+            // which keeps the tree valid (bounds are recomputed anyway).
+            tree.split_by_count(0);
+        }
+        tree.leaves = (0..tree.nodes.len() as u32)
+            .filter(|&i| tree.nodes[i as usize].n_children == 0)
+            .collect();
+        // Leaves in particle order, so that rows of neighbour lists line up.
+        tree.leaves.sort_unstable_by_key(|&l| tree.nodes[l as usize].start);
+        tree
+    }
+
+    fn split(&mut self, node: usize, level: u32, keys: &[u64]) {
+        let (start, end) = (self.nodes[node].start as usize, self.nodes[node].end as usize);
+        let bits = morton::bits_per_axis(D);
+        if end - start <= LEAF_SIZE || level >= bits {
+            return;
+        }
+        let shift = (bits - 1 - level) * D as u32;
+        let mask = (1u64 << D) - 1;
+        let digit = |k: u64| (k >> shift) & mask;
+        let first = self.nodes.len() as u32;
+        let mut s = start;
+        while s < end {
+            let d = digit(keys[s]);
+            let e = s + keys[s..end].partition_point(|&k| digit(k) == d);
+            self.nodes.push(Node::new(s as u32, e as u32));
+            s = e;
+        }
+        let count = self.nodes.len() as u32 - first;
+        if count == 1 {
+            // A single child: descend without creating a level.
+            self.nodes.pop();
+            return self.split(node, level + 1, keys);
+        }
+        self.nodes[node].first_child = first;
+        self.nodes[node].n_children = count;
+        for c in first..first + count {
+            self.split(c as usize, level + 1, keys);
+        }
+    }
+
+    fn split_by_count(&mut self, node: usize) {
+        let (start, end) = (self.nodes[node].start as usize, self.nodes[node].end as usize);
+        if end - start <= LEAF_SIZE {
+            return;
+        }
+        let parts = 1usize << D;
+        let first = self.nodes.len() as u32;
+        for p in 0..parts {
+            let s = start + (end - start) * p / parts;
+            let e = start + (end - start) * (p + 1) / parts;
+            if e > s {
+                self.nodes.push(Node::new(s as u32, e as u32));
+            }
+        }
+        let count = self.nodes.len() as u32 - first;
+        self.nodes[node].first_child = first;
+        self.nodes[node].n_children = count;
+        for c in first..first + count {
+            self.split_by_count(c as usize);
+        }
+    }
+
+    /// Recomputes node bounds and largest search radii from the particles,
+    /// leaves in parallel, then internal nodes bottom-up.
+    pub fn refresh(&mut self, pos: &[[f64; D]], radius: &[f64]) {
+        let nodes = &self.nodes;
+        let leaf_bounds: Vec<([f64; D], [f64; D], f64)> = self
+            .leaves
+            .par_iter()
+            .map(|&l| {
+                let n = &nodes[l as usize];
+                let mut lo = [f64::INFINITY; D];
+                let mut hi = [f64::NEG_INFINITY; D];
+                let mut r = 0.0f64;
+                for i in n.start as usize..n.end as usize {
+                    for a in 0..D {
+                        lo[a] = lo[a].min(pos[i][a]);
+                        hi[a] = hi[a].max(pos[i][a]);
+                    }
+                    r = r.max(radius[i]);
+                }
+                (lo, hi, r)
+            })
+            .collect();
+        for (&l, (lo, hi, r)) in self.leaves.iter().zip(leaf_bounds) {
+            let n = &mut self.nodes[l as usize];
+            n.lo = lo;
+            n.hi = hi;
+            n.rmax = r;
+        }
+        for k in (0..self.nodes.len()).rev() {
+            let n = &self.nodes[k];
+            if n.n_children == 0 {
+                continue;
+            }
+            let mut lo = [f64::INFINITY; D];
+            let mut hi = [f64::NEG_INFINITY; D];
+            let mut r = 0.0f64;
+            for c in n.first_child..n.first_child + n.n_children {
+                let c = &self.nodes[c as usize];
+                for a in 0..D {
+                    lo[a] = lo[a].min(c.lo[a]);
+                    hi[a] = hi[a].max(c.hi[a]);
+                }
+                r = r.max(c.rmax);
+            }
+            let n = &mut self.nodes[k];
+            n.lo = lo;
+            n.hi = hi;
+            n.rmax = r;
+        }
+    }
+
+    /// All pairs with r_ij < max(R_i, R_j) (`radius` = R, as given to the
+    /// last `refresh`), one compressed row per particle.
+    pub fn neighbours(&self, space: &Space<D>, pos: &[[f64; D]], radius: &[f64]) -> Neighbours {
+        let n = pos.len();
+        let rows: Vec<(Vec<u32>, Vec<u32>)> = self
+            .leaves
+            .par_iter()
+            .map_init(Vec::new, |candidates: &mut Vec<u32>, &l| {
+                let leaf = &self.nodes[l as usize];
+                candidates.clear();
+                self.candidate_leaves(space, leaf, candidates);
+                let mut counts = Vec::with_capacity((leaf.end - leaf.start) as usize);
+                let mut list = Vec::new();
+                for i in leaf.start as usize..leaf.end as usize {
+                    let before = list.len();
+                    let (xi, ri) = (&pos[i], radius[i]);
+                    for &c in candidates.iter() {
+                        let c = &self.nodes[c as usize];
+                        for j in c.start as usize..c.end as usize {
+                            if j == i {
+                                continue;
+                            }
+                            let d = space.separation(xi, &pos[j]);
+                            let r = ri.max(radius[j]);
+                            if space::dot(&d, &d) < r * r {
+                                list.push(j as u32);
+                            }
+                        }
+                    }
+                    counts.push((list.len() - before) as u32);
+                }
+                (counts, list)
+            })
+            .collect();
+        let total: usize = rows.iter().map(|(_, l)| l.len()).sum();
+        let mut out = Neighbours {
+            offsets: Vec::with_capacity(n + 1),
+            list: Vec::with_capacity(total),
+        };
+        out.offsets.push(0);
+        for (counts, list) in rows {
+            for c in counts {
+                let last = *out.offsets.last().expect("starts with 0");
+                out.offsets.push(last + c);
+            }
+            out.list.extend_from_slice(&list);
+        }
+        out
+    }
+
+    /// Leaves that may hold neighbours of particles in `leaf`, in key order.
+    fn candidate_leaves(&self, space: &Space<D>, leaf: &Node<D>, out: &mut Vec<u32>) {
+        let mut stack = vec![0u32];
+        while let Some(k) = stack.pop() {
+            let node = &self.nodes[k as usize];
+            let mut d2 = 0.0;
+            for a in 0..D {
+                let g = space.gap(a, leaf.lo[a], leaf.hi[a], node.lo[a], node.hi[a]);
+                d2 += g * g;
+            }
+            let r = leaf.rmax.max(node.rmax);
+            if d2 >= r * r {
+                continue;
+            }
+            if node.n_children == 0 {
+                out.push(k);
+            } else {
+                // Push in reverse so that children pop in key order.
+                for c in (node.first_child..node.first_child + node.n_children).rev() {
+                    stack.push(c);
+                }
+            }
+        }
+    }
+}
+
+impl<const D: usize> Node<D> {
+    fn new(start: u32, end: u32) -> Self {
+        Node {
+            start,
+            end,
+            first_child: 0,
+            n_children: 0,
+            lo: [0.0; D],
+            hi: [0.0; D],
+            rmax: 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute<const D: usize>(space: &Space<D>, pos: &[[f64; D]], r: &[f64]) -> Vec<Vec<u32>> {
+        (0..pos.len())
+            .map(|i| {
+                (0..pos.len())
+                    .filter(|&j| {
+                        let d = space.separation(&pos[i], &pos[j]);
+                        let rr = r[i].max(r[j]);
+                        j != i && space::dot(&d, &d) < rr * rr
+                    })
+                    .map(|j| j as u32)
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn check<const D: usize>(space: Space<D>, n: usize, seed: u64) {
+        // Deterministic pseudo-random points and radii.
+        let mut s = seed;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pos: Vec<[f64; D]> = (0..n).map(|_| std::array::from_fn(|_| rnd())).collect();
+        let ids: Vec<u64> = (0..n as u64).collect();
+        let order = morton_order(&pos, &ids);
+        let pos: Vec<[f64; D]> = order.iter().map(|&i| pos[i as usize]).collect();
+        let r: Vec<f64> = (0..n).map(|_| 0.05 + 0.1 * rnd()).collect();
+        let mut tree = Tree::build(&pos);
+        tree.refresh(&pos, &r);
+        let nb = tree.neighbours(&space, &pos, &r);
+        let expect = brute(&space, &pos, &r);
+        for i in 0..n {
+            assert_eq!(nb.of(i), expect[i].as_slice(), "particle {i}");
+        }
+    }
+
+    #[test]
+    fn neighbour_lists_match_brute_force_open_and_periodic() {
+        check(Space::<1>::open(), 300, 1);
+        check(Space::<2>::open(), 500, 2);
+        check(Space::<3>::open(), 700, 3);
+        check(
+            Space::<2> {
+                min: [0.0; 2],
+                period: [1.0, 1.0],
+            },
+            500,
+            4,
+        );
+        check(
+            Space::<3> {
+                min: [0.0; 3],
+                period: [1.0, 0.0, 1.0],
+            },
+            700,
+            5,
+        );
+    }
+
+    #[test]
+    fn every_particle_sits_in_exactly_one_leaf() {
+        let pos: Vec<[f64; 2]> = (0..1000).map(|i| [(i % 37) as f64, (i / 37) as f64]).collect();
+        let ids: Vec<u64> = (0..1000).collect();
+        let order = morton_order(&pos, &ids);
+        let pos: Vec<[f64; 2]> = order.iter().map(|&i| pos[i as usize]).collect();
+        let tree = Tree::build(&pos);
+        let mut covered = vec![0; pos.len()];
+        for &l in &tree.leaves {
+            let n = &tree.nodes[l as usize];
+            assert!((n.end - n.start) as usize <= LEAF_SIZE);
+            for i in n.start..n.end {
+                covered[i as usize] += 1;
+            }
+        }
+        assert!(covered.iter().all(|&c| c == 1));
+    }
+}
