@@ -17,13 +17,19 @@ echo "== format and lints"
 cargo fmt --all -- --check
 cargo clippy --locked --all-targets -- -D warnings
 
+echo "== Python environment (h5py, yt) for the snapshot tests"
+scripts/python-env.sh
+export EJECTA_REQUIRE_PYTHON=1
+
 echo "== tests"
-cargo nextest run --locked --no-fail-fast
+# The `ci` profile optimises (the suite runs whole simulations) and keeps
+# debug assertions and overflow checks.
+cargo nextest run --locked --no-fail-fast --cargo-profile ci
 
 if ls tests/mpi_*.rs >/dev/null 2>&1; then
   echo "== MPI tests"
   if cargo build --locked --release --features mpio; then
-    cargo nextest run --locked --no-fail-fast --features mpio -E 'binary_id(/mpi_/)'
+    cargo nextest run --locked --no-fail-fast --cargo-profile ci --features mpio -E 'binary_id(/mpi_/)'
   else
     echo "the mpi feature does not build here: MPI tests not run" >&2
     exit 1

@@ -97,9 +97,28 @@ fn overrides_are_checked_like_the_file() {
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let ron = String::from_utf8_lossy(&o.stdout);
     let config = ejecta::config::Config::from_ron(&ron).expect("resolved RON parses back");
-    assert_eq!(config.scheme, ejecta::config::Scheme::Ssph);
+    assert_eq!(
+        config.scheme,
+        ejecta::config::Scheme::Ssph {
+            density: ejecta::config::SsphDensity::Summation
+        }
+    );
     assert_eq!(config.bodies[0].density, ejecta::config::Profile::Uniform(2.0));
     assert!((config.run.end_time - 0.1).abs() < 1e-15);
+
+    // An override replaces the key it excludes instead of conflicting with it.
+    let o = ejecta(&[
+        "check",
+        "--resolved",
+        q,
+        "--set",
+        "output.every_steps=7",
+        "--set",
+        "body.left.internal_energy=2.5",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let config = ejecta::config::Config::from_ron(&String::from_utf8_lossy(&o.stdout)).expect("parses");
+    assert_eq!(config.output.cadence, ejecta::config::OutputCadence::Steps(7));
 
     let cases: &[(&str, &str)] = &[
         ("body.left.densty=2.0", "did you mean `density`?"),

@@ -35,8 +35,8 @@ pub struct Config {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
-    /// Standard SPH: density summation, grad-h forces (Springel & Hernquist 2002).
-    Ssph,
+    /// Standard SPH: grad-h forces (Springel & Hernquist 2002).
+    Ssph { density: SsphDensity },
     /// Density-independent SPH with Y = p^alpha ΔV (Saitoh & Makino 2013).
     Disph {
         alpha: f64,
@@ -46,10 +46,20 @@ pub enum Scheme {
     },
 }
 
+/// Where standard SPH takes its density from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SsphDensity {
+    /// Kernel summation of the masses.
+    Summation,
+    /// The continuity equation, from the initial density.
+    Continuity,
+}
+
 impl Scheme {
     pub fn name(&self) -> &'static str {
         match self {
-            Scheme::Ssph => "ssph",
+            Scheme::Ssph { .. } => "ssph",
             Scheme::Disph { .. } => "disph",
         }
     }

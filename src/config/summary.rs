@@ -1,6 +1,8 @@
 //! The human-readable plan printed by `ejecta check`.
 
-use super::{estimate, Boundary, CheckpointCadence, Config, OutputCadence, Region, Scheme, Smoothing, Thermal};
+use super::{
+    estimate, Boundary, CheckpointCadence, Config, OutputCadence, Region, Scheme, Smoothing, SsphDensity, Thermal,
+};
 use crate::eos::Eos;
 use std::fmt::Write;
 
@@ -50,7 +52,12 @@ pub fn summary(c: &Config) -> String {
     let _ = writeln!(s, "workflow `{}` is valid", c.name);
     let _ = writeln!(s, "  dimensions  {d}");
     let scheme = match &c.scheme {
-        Scheme::Ssph => "ssph (standard SPH, grad-h)".to_string(),
+        Scheme::Ssph {
+            density: SsphDensity::Summation,
+        } => "ssph (standard SPH, grad-h, summed density)".to_string(),
+        Scheme::Ssph {
+            density: SsphDensity::Continuity,
+        } => "ssph (standard SPH, grad-h, density from continuity)".to_string(),
         Scheme::Disph { alpha, p_min } => format!(
             "disph (Y = p^{alpha} dV){}",
             p_min.map_or(String::new(), |p| format!(", p_min {p} Pa"))

@@ -55,6 +55,16 @@ impl Eos {
         }
     }
 
+    /// c0² = (bulk modulus)/ρ0 of condensed matter: the scale against which
+    /// a small negative internal energy of a cold state is round-off.
+    pub fn cold_energy_scale(&self) -> Option<f64> {
+        match self {
+            Eos::IdealGas(_) | Eos::StiffenedGas(_) => None,
+            Eos::Tillotson(t) => Some(t.big_a / t.rho0),
+            Eos::Murnaghan(m) => Some(m.k0 / m.rho0),
+        }
+    }
+
     /// Reference (zero-pressure, cold) density ρ0 where the EOS defines one.
     pub fn reference_density(&self) -> Option<f64> {
         match self {

@@ -560,6 +560,10 @@ fn yt_and_h5py_open_1d_2d_3d_snapshots() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let python = root.join(".venv/bin/python");
     if !python.exists() {
+        assert!(
+            std::env::var_os("EJECTA_REQUIRE_PYTHON").is_none(),
+            "EJECTA_REQUIRE_PYTHON is set but .venv is missing"
+        );
         println!("note: no .venv (run scripts/python-env.sh); yt/h5py check skipped");
         return;
     }

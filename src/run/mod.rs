@@ -7,7 +7,7 @@ pub mod output;
 mod progress;
 pub mod simulation;
 
-use crate::config::{Boundary, Config, OutputCadence, Scheme as SchemeConfig};
+use crate::config::{Boundary, Config, OutputCadence, Scheme as SchemeConfig, SsphDensity};
 use crate::eos::Eos;
 use crate::ic;
 use crate::io::IoError;
@@ -39,6 +39,7 @@ pub struct RunSummary {
     pub mean_neighbours: f64,
     pub energy_error: f64,
     pub timings: Timings,
+    pub clamps: simulation::Clamps,
     pub output_dir: PathBuf,
 }
 
@@ -109,7 +110,13 @@ fn by_scheme<const D: usize, K: Kernel<D>>(workflow: &Workflow, options: &RunOpt
     let c = &workflow.config;
     let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
     match &c.scheme {
-        SchemeConfig::Ssph => drive::<D, K, Ssph>(workflow, options, Ssph),
+        SchemeConfig::Ssph { density } => drive::<D, K, Ssph>(
+            workflow,
+            options,
+            Ssph {
+                continuity: *density == SsphDensity::Continuity,
+            },
+        ),
         SchemeConfig::Disph { alpha, p_min } => {
             drive::<D, K, Disph>(workflow, options, Disph::new(*alpha, *p_min, &eos))
         }
@@ -243,8 +250,16 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         mean_neighbours: sim.neighbours().mean(),
         energy_error: (energy1 - energy0) / energy0.abs().max(f64::MIN_POSITIVE),
         timings: sim.timings,
+        clamps: sim.clamps,
         output_dir: dir,
     };
+    if summary.clamps.energy > 0 {
+        tracing::warn!(
+            "raised {} negative internal energies of condensed matter to 0 (lowest {:e} J/kg)",
+            summary.clamps.energy,
+            summary.clamps.lowest_energy
+        );
+    }
     tracing::info!(
         "finished: {} steps to t = {:e} s, {} snapshots, {:.2} s wall, {:.3e} particle-steps/s, energy error {:.2e}",
         summary.steps,

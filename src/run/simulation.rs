@@ -50,6 +50,7 @@ pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
     pub time: f64,
     pub step: u64,
     pub timings: Timings,
+    pub clamps: Clamps,
     tree: Tree<D>,
     neighbours: Neighbours,
     moved_since_sort: f64,
@@ -75,6 +76,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             time: 0.0,
             step: 0,
             timings: Timings::default(),
+            clamps: Clamps::default(),
             tree: Tree::default(),
             neighbours: Neighbours::default(),
             moved_since_sort: f64::INFINITY,
@@ -144,14 +146,14 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         }
         let t = Instant::now();
         self.scheme.close(s, d, &self.eos);
-        if !S::EVOLVES_DENSITY {
+        if !self.scheme.evolves_density() {
             s.rho.copy_from_slice(&d.rho);
         }
         let av = self.settings.viscosity;
         (&mut d.av_limiter, &d.div_v, &d.curl_v, &d.sound_speed, &s.h)
             .into_par_iter()
             .for_each(|(l, div, curl, c, h)| *l = av.limiter(*div, *curl, *c, *h));
-        force::pass::<D, K>(&self.space, &self.neighbours, s, d, av, S::EVOLVES_DENSITY);
+        force::pass::<D, K>(&self.space, &self.neighbours, s, d, av, self.scheme.evolves_density());
         if let Some(g) = self.settings.gravity {
             s.acc.par_iter_mut().for_each(|a| {
                 for k in 0..D {
@@ -176,7 +178,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.sort_if_needed();
         let t = Instant::now();
         let half = 0.5 * dt;
-        let evolve = S::EVOLVES_DENSITY;
+        let evolve = self.scheme.evolves_density();
         let vmax = self
             .state
             .vel
@@ -195,7 +197,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.timings.integration += t.elapsed().as_secs_f64();
         self.time += dt;
         self.step += 1;
-        check_state(&self.state, &self.eos)
+        check_state(&mut self.state, &self.eos, &mut self.clamps)
     }
 }
 
@@ -237,8 +239,11 @@ fn check_finite<const D: usize>(s: &State<D>, d: &Derived<D>) -> Result<(), Fail
     Ok(())
 }
 
-/// Positivity and finiteness of the evolved state after a step.
-fn check_state<const D: usize>(s: &State<D>, eos: &[Eos]) -> Result<(), Failure> {
+/// Positivity and finiteness of the evolved state after a step. Cold
+/// condensed matter may dip below u = 0 under tension; such energies are
+/// raised to 0 and counted (the count is reported), unless they fall below
+/// −1 % of c0², which is a failure like any negative energy in a gas.
+fn check_state<const D: usize>(s: &mut State<D>, eos: &[Eos], clamps: &mut Clamps) -> Result<(), Failure> {
     if let Some(i) = first_bad(&s.pos, |x| x.iter().any(|v| !v.is_finite())) {
         return Err(Failure {
             index: i,
@@ -255,15 +260,12 @@ fn check_state<const D: usize>(s: &State<D>, eos: &[Eos]) -> Result<(), Failure>
             reason: "is not positive",
         });
     }
+    let material = &s.material;
     if let Some(i) = (0..s.len()).into_par_iter().position_first(|i| {
         let u = s.u[i];
-        // Condensed matter sits at u = 0 when cold; round-off below zero
-        // there is not a failure. Gases need u > 0.
-        let floor = if eos[s.material[i] as usize].reference_density().is_some() {
-            -1e-3 * (1.0 + s.u[i].abs())
-        } else {
-            0.0
-        };
+        let floor = eos[material[i] as usize]
+            .cold_energy_scale()
+            .map_or(0.0, |c2| -1e-2 * c2);
         !(u.is_finite() && u >= floor)
     }) {
         return Err(Failure {
@@ -273,5 +275,28 @@ fn check_state<const D: usize>(s: &State<D>, eos: &[Eos]) -> Result<(), Failure>
             reason: "is negative",
         });
     }
+    let (count, lowest) = (&mut s.u, material)
+        .into_par_iter()
+        .map(|(u, _)| {
+            if *u < 0.0 {
+                let before = *u;
+                *u = 0.0;
+                (1u64, before)
+            } else {
+                (0, 0.0)
+            }
+        })
+        .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1.min(b.1)));
+    clamps.energy += count;
+    clamps.lowest_energy = clamps.lowest_energy.min(lowest);
     Ok(())
+}
+
+/// Values raised to a floor, for the run's report.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Clamps {
+    /// Negative internal energies of condensed matter raised to 0.
+    pub energy: u64,
+    /// The lowest such energy (J/kg).
+    pub lowest_energy: f64,
 }

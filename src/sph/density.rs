@@ -1,6 +1,14 @@
 //! The density pass: each particle's smoothing length is iterated to
-//! consistency with its own kernel sum, h = η (w_i / w̄_i)^(1/D), by a
-//! safeguarded Newton iteration; then the grad-h factor, ∇·v and |∇×v|.
+//! consistency with its mass density, h = η (m_i / ρ̄_i)^(1/D), by a
+//! safeguarded Newton iteration; then the scheme's kernel sum w̄_i, the
+//! grad-h correction, ∇·v and |∇×v|.
+//!
+//! With h set by the mass density and sums taken over weights w (the mass
+//! in SSPH, Y in DISPH), the grad-h terms of the equations of motion take
+//! the form of Hopkins (2013, eq. 8): each pair carries
+//! (w_j − c_i m_j) with c_i = (h_i / (D ρ̄_i)) (∂w̄_i/∂h_i) / Ω_i and
+//! Ω_i = 1 + (h_i / (D ρ̄_i)) ∂ρ̄_i/∂h_i. For SSPH this reduces to the
+//! familiar factor f_i = 1/Ω_i = 1 − c_i.
 
 use super::particles::{Derived, State};
 use super::Failure;
@@ -20,15 +28,16 @@ pub struct Smoothing {
 const MAX_ITER: usize = 60;
 const TOLERANCE: f64 = 1e-10;
 
-/// h, w̄, f, ∇·v and |∇×v| of one particle.
-type Solved = (f64, f64, f64, f64, f64);
+/// h, ρ̄, w̄, c, ∇·v and |∇×v| of one particle.
+type Solved = (f64, f64, f64, f64, f64, f64);
 
 /// Result of the pass for the particles whose support outgrew their
 /// neighbour-list radius: they need longer lists.
 pub struct Overflow(pub Vec<usize>);
 
-/// Runs the pass. On return `s.h`, `d.weight_sum`, `d.grad_h`, `d.div_v` and
-/// `d.curl_v` hold the new values, unless some particles overflowed.
+/// Runs the pass. On return `s.h`, `d.rho_sum`, `d.weight_sum`, `d.grad_h`,
+/// `d.div_v` and `d.curl_v` hold the new values, unless some particles
+/// overflowed.
 pub fn pass<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     nb: &Neighbours,
@@ -36,7 +45,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     d: &mut Derived<D>,
     set: Smoothing,
 ) -> Result<Result<(), Overflow>, Failure> {
-    let pos = &s.pos;
+    let (pos, mass) = (&s.pos, &s.mass);
     let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
     let results: Vec<Result<Solved, (bool, Failure)>> = (0..s.len())
         .into_par_iter()
@@ -47,32 +56,35 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                 let dx = space.separation(&pos[i], &pos[j as usize]);
                 dot(&dx, &dx)
             }));
-            let h = solve_h::<D, K>(s.h[i], w[i], nbrs, r2, w, radius[i], set, i)?;
+            let h = solve_h::<D, K>(s.h[i], mass[i], nbrs, r2, mass, radius[i], set, i)?;
+            let (rho, drho) = sums::<D, K>(h, mass[i], nbrs, r2, mass);
             let (sum, dsum) = sums::<D, K>(h, w[i], nbrs, r2, w);
-            let omega = 1.0 + h / (D as f64 * sum) * dsum;
-            let f = 1.0 / omega;
-            if !(f.is_finite() && f > 0.0) {
+            let scale = h / (D as f64 * rho);
+            let omega = 1.0 + scale * drho;
+            let c = scale * dsum / omega;
+            if !(omega.is_finite() && omega > 0.0 && c.is_finite()) {
                 return Err((
                     false,
                     Failure {
                         index: i,
                         quantity: "grad-h factor",
-                        value: f,
+                        value: omega,
                         reason: "the smoothing-length correction is not positive",
                     },
                 ));
             }
-            let (div, curl) = div_curl::<D, K>(space, i, h, f, sum, nbrs, pos, vel, w);
-            Ok((h, sum, f, div, curl))
+            let (div, curl) = div_curl::<D, K>(space, i, h, omega, rho, nbrs, pos, vel, mass);
+            Ok((h, rho, sum, c, div, curl))
         })
         .collect();
     let mut overflow = Vec::new();
     for (i, r) in results.into_iter().enumerate() {
         match r {
-            Ok((h, sum, f, div, curl)) => {
+            Ok((h, rho, sum, c, div, curl)) => {
                 s.h[i] = h;
+                d.rho_sum[i] = rho;
                 d.weight_sum[i] = sum;
-                d.grad_h[i] = f;
+                d.grad_h[i] = c;
                 d.div_v[i] = div;
                 d.curl_v[i] = curl;
             }
@@ -182,19 +194,22 @@ fn solve_h<const D: usize, K: Kernel<D>>(
     ))
 }
 
-/// ∇·v_i = −(f_i/w̄_i) Σ_j w_j v_ij·∇W_ij(h_i), and |∇×v_i| likewise.
+/// ∇·v_i = −(1/(Ω_i ρ̄_i)) Σ_j m_j v_ij·∇W_ij(h_i), and |∇×v_i| likewise.
+/// Mass-weighted in both schemes: the continuity equation of DISPH then
+/// conserves mass across shocks, which a pressure-weighted estimate does
+/// not where the pressure jumps by orders of magnitude.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn div_curl<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     i: usize,
     h: f64,
-    f: f64,
-    sum: f64,
+    omega: f64,
+    rho: f64,
     nbrs: &[u32],
     pos: &[[f64; D]],
     vel: &[[f64; D]],
-    w: &[f64],
+    mass: &[f64],
 ) -> (f64, f64) {
     let support = K::support(h);
     let mut div = 0.0;
@@ -207,7 +222,7 @@ fn div_curl<const D: usize, K: Kernel<D>>(
             continue;
         }
         let r = r2.sqrt();
-        let g = w[j] * K::dw_dr(r, h) / r;
+        let g = mass[j] * K::dw_dr(r, h) / r;
         let mut dv = [0.0; D];
         for a in 0..D {
             dv[a] = vel[i][a] - vel[j][a];
@@ -222,7 +237,7 @@ fn div_curl<const D: usize, K: Kernel<D>>(
             curl[2] += g * (dv[0] * dx[1] - dv[1] * dx[0]);
         }
     }
-    let scale = f / sum;
+    let scale = 1.0 / (omega * rho);
     (
         -scale * div,
         scale * (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt(),

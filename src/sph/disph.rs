@@ -44,7 +44,9 @@ impl Disph {
 
 impl Scheme for Disph {
     const NAME: &'static str = "disph";
-    const EVOLVES_DENSITY: bool = true;
+    fn evolves_density(&self) -> bool {
+        true
+    }
 
     fn weights<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]) {
         let (rho, u) = (&d.rho, &d.u);
@@ -58,7 +60,7 @@ impl Scheme for Disph {
     }
 
     fn close<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]) {
-        let (ybar, f, u, rho) = (&d.weight_sum, &d.grad_h, &d.u, &d.rho);
+        let (ybar, u, rho) = (&d.weight_sum, &d.u, &d.rho);
         let exponent = 1.0 / self.alpha - 2.0;
         (&mut d.pressure, &mut d.sound_speed, &mut d.force_coef)
             .into_par_iter()
@@ -67,12 +69,11 @@ impl Scheme for Disph {
                 let (pi, ci) = eos[s.material[i] as usize].pressure_and_sound_speed(rho[i], u[i]);
                 *p = pi;
                 *c = ci;
-                *g = f[i]
-                    * if exponent == -1.0 {
-                        1.0 / ybar[i]
-                    } else {
-                        ybar[i].powf(exponent)
-                    };
+                *g = if exponent == -1.0 {
+                    1.0 / ybar[i]
+                } else {
+                    ybar[i].powf(exponent)
+                };
             });
     }
 

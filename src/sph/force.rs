@@ -25,6 +25,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         mass: &s.mass,
         weight: &d.weight,
         coef: &d.force_coef,
+        grad_h: &d.grad_h,
         vel: &d.vel,
         rho: &d.rho,
         sound_speed: &d.sound_speed,
@@ -51,6 +52,7 @@ struct Inputs<'a, const D: usize> {
     mass: &'a [f64],
     weight: &'a [f64],
     coef: &'a [f64],
+    grad_h: &'a [f64],
     vel: &'a [[f64; D]],
     rho: &'a [f64],
     sound_speed: &'a [f64],
@@ -65,7 +67,7 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
     p: &Inputs<D>,
     av: Viscosity,
 ) -> ([f64; D], f64, f64) {
-    let (pos, h, mass, w, g, vel) = (p.pos, p.h, p.mass, p.weight, p.coef, p.vel);
+    let (pos, h, mass, w, g, vel, corr) = (p.pos, p.h, p.mass, p.weight, p.coef, p.vel, p.grad_h);
     let (rho, c, lim) = (p.rho, p.sound_speed, p.limiter);
     let hi = h[i];
     let support_i = K::support(hi);
@@ -90,10 +92,12 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
             dv[a] = vel[i][a] - vel[j][a];
         }
         let vdotr = dot(&dv, &dx);
-        // Pressure (or DISPH volume) terms.
-        let sym = g[i] * gi + g[j] * gj;
-        let pair = w[j] * sym;
-        du_pressure += w[j] * gi * vdotr;
+        // Pressure (or DISPH volume) terms, with the grad-h corrections:
+        // T_ij = w_i g_i (w_j − c_i m_j) ∇W(h_i) + w_j g_j (w_i − c_j m_i) ∇W(h_j).
+        let ai = g[i] * (w[j] - corr[i] * mass[j]);
+        let aj = g[j] * (w[i] - corr[j] * mass[i]);
+        let pair = w[i] * ai * gi + w[j] * aj * gj;
+        du_pressure += ai * gi * vdotr;
         // Viscosity for approaching pairs.
         let mut visc = 0.0;
         if vdotr < 0.0 {
@@ -106,11 +110,11 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
         } else {
             vsig_max = vsig_max.max(c[i] + c[j]);
         }
-        let scale = w[i] / mass[i] * pair + visc;
+        let scale = pair / mass[i] + visc;
         for a in 0..D {
             acc[a] -= scale * dx[a];
         }
     }
-    let du = w[i] / mass[i] * g[i] * du_pressure + du_visc;
+    let du = w[i] / mass[i] * du_pressure + du_visc;
     (acc, du, vsig_max)
 }

@@ -4,12 +4,13 @@
 //! over dimension, kernel and scheme.
 //!
 //! Both schemes share one form (Hopkins 2013): with weights w (the mass in
-//! SSPH, Y = p^α ΔV in DISPH), kernel sums w̄_i = Σ_j w_j W_ij(h_i), the
-//! grad-h factors f_i and coefficients g_i,
-//!   m_i dv_i/dt = −Σ_j w_i w_j [g_i ∇_i W_ij(h_i) + g_j ∇_i W_ij(h_j)],
-//!   m_i du_i/dt =  Σ_j w_i w_j g_i v_ij·∇_i W_ij(h_i),
-//! plus artificial viscosity. SSPH has g = f P/ρ² (Springel & Hernquist
-//! 2002); DISPH has g = f ȳ^(1/α−2) (Saitoh & Makino 2013).
+//! SSPH, Y = p^α ΔV in DISPH), kernel sums w̄_i = Σ_j w_j W_ij(h_i),
+//! coefficients g_i = P_i/w̄_i² and grad-h coefficients c_i,
+//!   m_i dv_i/dt = −Σ_j [w_i g_i (w_j − c_i m_j) ∇_i W_ij(h_i)
+//!                       + w_j g_j (w_i − c_j m_i) ∇_i W_ij(h_j)],
+//!   m_i du_i/dt =  Σ_j w_i g_i (w_j − c_i m_j) v_ij·∇_i W_ij(h_i),
+//! plus artificial viscosity. SSPH has g = P/ρ² (Springel & Hernquist
+//! 2002); DISPH has g = ȳ^(1/α−2), P = ȳ^(1/α) (Saitoh & Makino 2013).
 
 pub mod density;
 pub mod disph;
@@ -28,7 +29,7 @@ pub use ssph::Ssph;
 pub trait Scheme: Clone + Send + Sync + 'static {
     const NAME: &'static str;
     /// Whether ρ is integrated with the continuity equation rather than summed.
-    const EVOLVES_DENSITY: bool;
+    fn evolves_density(&self) -> bool;
 
     /// Sets `d.weight` at the predicted state, before the density pass.
     fn weights<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]);

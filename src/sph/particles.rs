@@ -35,11 +35,13 @@ pub struct Derived<const D: usize> {
     pub sound_speed: Vec<f64>,
     /// Scheme weight: the mass (SSPH) or Y = p^α ΔV (DISPH).
     pub weight: Vec<f64>,
-    /// Kernel sum of the weights: ρ (SSPH) or ȳ (DISPH).
+    /// Kernel sum of the masses, ρ̄, which sets h.
+    pub rho_sum: Vec<f64>,
+    /// Kernel sum of the weights: ρ̄ (SSPH) or ȳ (DISPH).
     pub weight_sum: Vec<f64>,
-    /// Grad-h factor f = 1/Ω.
+    /// Grad-h coefficient c (see `sph::density`).
     pub grad_h: Vec<f64>,
-    /// Scheme force coefficient (f P/ρ² for SSPH, f ȳ^(1/α−2) for DISPH).
+    /// Scheme force coefficient P/w̄² (P/ρ² for SSPH, ȳ^(1/α−2) for DISPH).
     pub force_coef: Vec<f64>,
     pub div_v: Vec<f64>,
     pub curl_v: Vec<f64>,
@@ -91,6 +93,7 @@ impl<const D: usize> Derived<D> {
             &mut self.pressure,
             &mut self.sound_speed,
             &mut self.weight,
+            &mut self.rho_sum,
             &mut self.weight_sum,
             &mut self.grad_h,
             &mut self.force_coef,

@@ -14,6 +14,14 @@ use super::validate::TOP_LEVEL;
 
 const NAMED: &[&str] = &["material", "body", "deposit"];
 
+/// Keys that exclude each other within a block: setting one by override
+/// replaces the other (`--set output.every_steps=10` over `every 0.05`).
+const ALTERNATIVES: &[&[&str]] = &[
+    &["every", "every_steps"],
+    &["eta", "neighbours"],
+    &["pressure", "internal_energy"],
+];
+
 /// Applies one override given as `PATH=VALUE`, registering it as a source.
 pub fn apply(doc: &mut Document, text: &str, sources: &mut SourceMap, diags: &mut Diagnostics) {
     let id = sources.add(Source::new(format!("--set {text}"), text));
@@ -146,6 +154,11 @@ fn set(doc: &mut Document, path: &[Spanned<String>], value: Value, diags: &mut D
             entries: Vec::new(),
             span,
         });
+        if let Some(group) = ALTERNATIVES.iter().find(|g| g.contains(&seg.value.as_str())) {
+            block
+                .entries
+                .retain(|e| e.key.value == seg.value || !group.contains(&e.key.value.as_str()));
+        }
         let i = match block.entries.iter().position(|e| e.key.value == seg.value) {
             Some(i) => i,
             None => {

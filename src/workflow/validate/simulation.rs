@@ -1,7 +1,7 @@
 //! `simulation "name" { dimensions, scheme, kernel, viscosity, domain, gravity }`.
 
 use super::reader::{self, block_name, BlockReader};
-use crate::config::{Boundary, Domain, KernelConfig, Scheme, Smoothing, Viscosity};
+use crate::config::{Boundary, Domain, KernelConfig, Scheme, Smoothing, SsphDensity, Viscosity};
 use crate::kernel::KernelKind;
 use crate::workflow::ast::{Entry, ValueKind};
 use crate::workflow::diagnostics::{Diagnostic, Diagnostics};
@@ -50,7 +50,12 @@ pub fn resolve(e: &Entry, diags: &mut Diagnostics) -> Option<Simulation> {
                 None
             }
         });
-    let scheme = r.get("scheme").map_or(Some(Scheme::Ssph), |s| scheme(s, diags));
+    let scheme = r.get("scheme").map_or(
+        Some(Scheme::Ssph {
+            density: SsphDensity::Summation,
+        }),
+        |s| scheme(s, diags),
+    );
     let kernel = r.get("kernel").map_or(
         Some(KernelConfig {
             kind: KernelKind::CubicSpline,
@@ -99,7 +104,9 @@ fn scheme(e: &Entry, diags: &mut Diagnostics) -> Option<Scheme> {
     let kind = reader::word(e, &["ssph", "disph"], diags)?;
     let Some(block) = &e.block else {
         return Some(match kind {
-            "ssph" => Scheme::Ssph,
+            "ssph" => Scheme::Ssph {
+                density: SsphDensity::Summation,
+            },
             _ => Scheme::Disph {
                 alpha: DISPH_ALPHA,
                 p_min: None,
@@ -123,7 +130,17 @@ fn scheme(e: &Entry, diags: &mut Diagnostics) -> Option<Scheme> {
         };
         alpha.map(|alpha| Scheme::Disph { alpha, p_min })
     } else {
-        Some(Scheme::Ssph)
+        r.get("density")
+            .map_or(Some("summation"), |d| {
+                reader::word(d, &["summation", "continuity"], diags)
+            })
+            .map(|d| Scheme::Ssph {
+                density: if d == "continuity" {
+                    SsphDensity::Continuity
+                } else {
+                    SsphDensity::Summation
+                },
+            })
     };
     r.finish(diags);
     scheme

@@ -1,0 +1,62 @@
+//! Shared helpers of the integration tests: run the `ejecta` binary on a
+//! workflow and read what it wrote.
+#![allow(dead_code)]
+
+use ejecta::io::{read_snapshot, Snapshot};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn ejecta(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ejecta"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the binary runs")
+}
+
+pub fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// Runs `workflow` with overrides into a fresh directory and returns it.
+pub fn run(workflow: &str, sets: &[&str], extra: &[&str]) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let out = dir.path().join("out");
+    let mut args = vec!["run", "-q", workflow, "--output", out.to_str().expect("utf-8")];
+    for s in sets {
+        args.push("--set");
+        args.push(s);
+    }
+    args.extend_from_slice(extra);
+    let o = ejecta(&args);
+    assert_eq!(o.status.code(), Some(0), "ejecta {args:?} failed:\n{}", text(&o));
+    (dir, out)
+}
+
+pub fn snapshot(dir: &Path, index: u32) -> Snapshot {
+    read_snapshot(&dir.join(format!("snapshot_{index:04}.h5"))).expect("snapshot reads")
+}
+
+pub fn f64s<'a>(s: &'a Snapshot, name: &str) -> &'a [f64] {
+    s.f64_field(name).unwrap_or_else(|| panic!("snapshot has {name}")).0
+}
+
+/// Component `axis` of an N×3 dataset.
+pub fn column(s: &Snapshot, name: &str, axis: usize) -> Vec<f64> {
+    f64s(s, name).chunks(3).map(|c| c[axis]).collect()
+}
+
+pub fn snapshots(dir: &Path) -> usize {
+    std::fs::read_dir(dir)
+        .expect("output exists")
+        .filter(|e| e.as_ref().expect("entry").path().extension().is_some_and(|x| x == "h5"))
+        .count()
+}

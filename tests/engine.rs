@@ -1,0 +1,205 @@
+//! Engine behaviour through the binary: reproducibility across thread
+//! counts, loud failures, snapshot contents in every dimension.
+
+mod common;
+
+use common::{ejecta, f64s, run, snapshot, snapshots, text};
+use ejecta::io::OwnedColumn;
+
+fn assert_bitwise_equal(a: &std::path::Path, b: &std::path::Path) {
+    let n = snapshots(a);
+    assert!(n >= 2);
+    assert_eq!(n, snapshots(b));
+    for k in 0..n as u32 {
+        let (sa, sb) = (snapshot(a, k), snapshot(b, k));
+        assert_eq!(sa.header.time.to_bits(), sb.header.time.to_bits());
+        assert_eq!(sa.fields.len(), sb.fields.len());
+        for (fa, fb) in sa.fields.iter().zip(&sb.fields) {
+            assert_eq!(fa.name, fb.name);
+            match (&fa.column, &fb.column) {
+                (OwnedColumn::F64 { data: x, .. }, OwnedColumn::F64 { data: y, .. }) => {
+                    let same = x.len() == y.len() && x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits());
+                    assert!(same, "snapshot {k}: {} differs", fa.name);
+                }
+                (x, y) => assert_eq!(x, y, "snapshot {k}: {} differs", fa.name),
+            }
+        }
+    }
+}
+
+#[test]
+fn snapshots_are_bitwise_identical_for_any_thread_count() {
+    let cases: [(&str, &[&str]); 3] = [
+        (
+            "workflows/verification/sedov_2d.ej",
+            &["simulation.scheme=disph", "run.end_time=0.02", "output.every=0.01"],
+        ),
+        (
+            "workflows/verification/kh_2d.ej",
+            &["simulation.scheme=ssph", "run.end_time=0.1", "output.every=0.05"],
+        ),
+        (
+            "workflows/bench/shocktube_3d.ej",
+            &[
+                "run.end_time=0.01",
+                "output.every=0.005",
+                "body.left.lattice.spacing=1/64",
+                "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
+                "simulation.kernel.neighbours=60",
+            ],
+        ),
+    ];
+    for (workflow, sets) in cases {
+        let (_a, one) = run(workflow, sets, &["--threads", "1"]);
+        let (_b, two) = run(workflow, sets, &["--threads", "2"]);
+        let (_c, three) = run(workflow, sets, &["--threads", "3"]);
+        assert_bitwise_equal(&one, &two);
+        assert_bitwise_equal(&one, &three);
+    }
+}
+
+#[test]
+fn numerical_failures_stop_the_run_with_exit_3_and_name_the_particle() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = ejecta(&[
+        "run",
+        "workflows/verification/sod_1d.ej",
+        "--output",
+        out.to_str().unwrap(),
+        "--set",
+        "run.dt_min=1",
+    ]);
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{msg}");
+    for part in [
+        "time step collapsed",
+        "at particle",
+        "body `",
+        "material `gas`",
+        "position",
+        "at step 0",
+        "time 0",
+    ] {
+        assert!(msg.contains(part), "message lacks `{part}`: {msg}");
+    }
+    // The initial snapshot written before the failure stays readable.
+    let first = snapshot(&out, 0);
+    assert_eq!(first.header.num_part, 900);
+}
+
+#[test]
+fn snapshots_hold_the_gadget_fields_in_id_order() {
+    for (workflow, dim, sets) in [
+        (
+            "workflows/verification/sod_1d.ej",
+            1usize,
+            vec!["run.end_time=0.01", "output.every=0.01"],
+        ),
+        (
+            "workflows/verification/square_2d.ej",
+            2,
+            vec!["run.end_time=0.01", "output.every=0.01"],
+        ),
+        (
+            "workflows/bench/shocktube_3d.ej",
+            3,
+            vec![
+                "run.end_time=0.005",
+                "output.every=0.005",
+                "body.left.lattice.spacing=1/64",
+                "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
+            ],
+        ),
+    ] {
+        let (_t, dir) = run(workflow, &sets, &[]);
+        let s = snapshot(&dir, 1);
+        assert_eq!(s.header.dimension, dim);
+        for name in [
+            "Coordinates",
+            "Velocities",
+            "Masses",
+            "Density",
+            "InternalEnergy",
+            "SmoothingLength",
+            "Pressure",
+            "SoundSpeed",
+            "PeakPressure",
+        ] {
+            assert!(s.f64_field(name).is_some(), "{workflow}: {name}");
+        }
+        let ids = s.u64_field("ParticleIDs").unwrap();
+        assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u64), "ids in order");
+        assert_eq!(s.u32_field("MaterialID").unwrap().len(), ids.len());
+        // Unused vector components are zero.
+        let x = f64s(&s, "Coordinates");
+        assert!(x.chunks(3).all(|c| c[dim..].iter().all(|&v| v == 0.0)));
+        // The resolved configuration and workflow travel with the data.
+        assert!(s.resolved_config.contains("dimensions"));
+        assert!(s.workflow_source.contains("simulation"));
+    }
+}
+
+/// h5py and yt open snapshots the engine wrote, in every dimension, and see
+/// the values the run wrote (tests/python/check_snapshot.py). Needs the
+/// virtual environment scripts/test.sh creates; EJECTA_REQUIRE_PYTHON=1
+/// (set by scripts/test.sh) turns its absence into a failure.
+#[test]
+fn h5py_and_yt_read_engine_snapshots_in_1d_2d_3d() {
+    let python = common::root().join(".venv/bin/python");
+    if !python.exists() {
+        assert!(
+            std::env::var_os("EJECTA_REQUIRE_PYTHON").is_none(),
+            "EJECTA_REQUIRE_PYTHON is set but .venv is missing"
+        );
+        println!("note: no .venv (scripts/python-env.sh creates it); h5py/yt check skipped");
+        return;
+    }
+    for (workflow, sets) in [
+        (
+            "workflows/verification/sod_1d.ej",
+            vec!["run.end_time=0.01", "output.every=0.01"],
+        ),
+        (
+            "workflows/verification/sedov_2d.ej",
+            vec!["run.end_time=0.005", "output.every=0.005"],
+        ),
+        (
+            "workflows/bench/shocktube_3d.ej",
+            vec![
+                "run.end_time=0.005",
+                "output.every=0.005",
+                "body.left.lattice.spacing=1/64",
+                "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
+            ],
+        ),
+    ] {
+        let (_t, dir) = run(workflow, &sets, &[]);
+        let s = snapshot(&dir, 1);
+        let rho = f64s(&s, "Density");
+        let x = f64s(&s, "Coordinates");
+        let k = s.header.num_part as usize / 3;
+        let json = format!(
+            "{{\"num_part\": {}, \"time\": {:e}, \"step\": {}, \"dimension\": {}, \"mass_sum\": {:e}, \"density_min\": {:e}, \"density_max\": {:e}, \"particle_id\": {k}, \"particle_coordinates\": [{:e}, {:e}, {:e}]}}",
+            s.header.num_part,
+            s.header.time,
+            s.header.step,
+            s.header.dimension,
+            f64s(&s, "Masses").iter().sum::<f64>(),
+            rho.iter().copied().fold(f64::INFINITY, f64::min),
+            rho.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            x[3 * k],
+            x[3 * k + 1],
+            x[3 * k + 2]
+        );
+        let expected = dir.join("expected.json");
+        std::fs::write(&expected, json).unwrap();
+        let o = std::process::Command::new(&python)
+            .arg(common::root().join("tests/python/check_snapshot.py"))
+            .arg(dir.join("snapshot_0001.h5"))
+            .arg(&expected)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{workflow}: {}", text(&o));
+    }
+}

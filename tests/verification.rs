@@ -1,0 +1,217 @@
+//! The verification suite (physics.md §1.1, §4): each shipped workflow run
+//! by the binary, its snapshots compared with the exact or reference
+//! solution, for both schemes. Thresholds sit about 1.5x above the errors
+//! measured when they were set, so a regression fails them.
+
+mod common;
+
+use common::{column, f64s, run, snapshot};
+use ejecta::analysis::{self, Rect, RiemannState};
+use ejecta::eos::{planar_hugoniot, Eos, Tension, Tillotson};
+
+const SCHEMES: [&str; 2] = ["ssph", "disph"];
+
+fn scheme(s: &str) -> String {
+    format!("simulation.scheme={s}")
+}
+
+#[test]
+fn sod_1d_density_l1_against_the_exact_riemann_solution() {
+    let exact = analysis::PeriodicRiemann::new(
+        RiemannState::new(1.0, 0.0, 1.0),
+        RiemannState::new(0.125, 0.0, 0.1),
+        1.4,
+        (-1.0, 1.0),
+        0.0,
+    )
+    .expect("valid states");
+    for s in SCHEMES {
+        let (_t, dir) = run("workflows/verification/sod_1d.ej", &[&scheme(s)], &[]);
+        let snap = snapshot(&dir, 4);
+        assert!((snap.header.time - 0.2).abs() < 1e-12);
+        let x = column(&snap, "Coordinates", 0);
+        let v = column(&snap, "Velocities", 0);
+        let rho = f64s(&snap, "Density");
+        let p = f64s(&snap, "Pressure");
+        let at = |x: f64| exact.sample(x, 0.2).expect("fans do not meet before t = 0.2");
+        let l1_rho = analysis::l1_error(&x, rho, |x| at(x).rho, (-0.5, 0.5));
+        let l1_v = analysis::l1_error(&x, &v, |x| at(x).u, (-0.5, 0.5));
+        let l1_p = analysis::l1_error(&x, p, |x| at(x).p, (-0.5, 0.5));
+        println!("sod_1d {s}: L1 rho {l1_rho:.5}, v {l1_v:.5}, p {l1_p:.5}");
+        // Measured: 0.0035 (ssph), 0.0036 (disph).
+        assert!(l1_rho < 0.0055, "{s}: L1(rho) = {l1_rho}");
+        assert!(l1_v < 0.012, "{s}: L1(v) = {l1_v}");
+        assert!(l1_p < 0.007, "{s}: L1(p) = {l1_p}");
+        // Periodic box: total momentum stays zero to round-off.
+        let m = f64s(&snap, "Masses");
+        let momentum: f64 = m.iter().zip(&v).map(|(m, v)| m * v).sum();
+        let scale: f64 = m.iter().zip(&v).map(|(m, v)| m * v.abs()).sum();
+        assert!(momentum.abs() < 1e-13 * scale, "{s}: momentum {momentum} of {scale}");
+    }
+}
+
+#[test]
+fn sedov_2d_shock_radius() {
+    let expected = analysis::sedov_radius(1.0, 1.0, 0.1, 2, 5.0 / 3.0);
+    assert!((expected - 0.365).abs() < 1e-3);
+    for s in SCHEMES {
+        let (_t, dir) = run("workflows/verification/sedov_2d.ej", &[&scheme(s)], &[]);
+        let snap = snapshot(&dir, 2);
+        let x = column(&snap, "Coordinates", 0);
+        let y = column(&snap, "Coordinates", 1);
+        let r: Vec<f64> = x.iter().zip(&y).map(|(x, y)| (x - 0.5).hypot(y - 0.5)).collect();
+        let radius = analysis::shock_radius_binned(&r, f64s(&snap, "Density"), 1.0, 64);
+        let err = radius / expected - 1.0;
+        println!(
+            "sedov_2d {s}: shock radius {radius:.4} vs {expected:.4} ({:+.2}%)",
+            100.0 * err
+        );
+        // Measured: +1.0% (ssph), +2.3% (disph).
+        assert!(err.abs() < 0.04, "{s}: radius {radius} vs {expected}");
+    }
+}
+
+#[test]
+fn square_2d_disph_keeps_pressure_uniform_and_the_square_square() {
+    let mut figures = Vec::new();
+    for s in SCHEMES {
+        let (_t, dir) = run("workflows/verification/square_2d.ej", &[&scheme(s)], &[]);
+        let snap = snapshot(&dir, 2);
+        assert!((snap.header.time - 1.0).abs() < 1e-12);
+        let x = column(&snap, "Coordinates", 0);
+        let y = column(&snap, "Coordinates", 1);
+        let inner: Vec<bool> = snap
+            .u32_field("BodyID")
+            .expect("BodyID")
+            .iter()
+            .map(|&b| b == 0)
+            .collect();
+        // The pressure that drives each scheme: P for SSPH, ȳ^(1/α) for DISPH.
+        let p = snap
+            .f64_field("SmoothedPressure")
+            .unwrap_or_else(|| snap.f64_field("Pressure").expect("Pressure"))
+            .0;
+        let scatter = analysis::pressure_scatter(p);
+        let shape = analysis::square_shape_error(&x, &y, &inner, Rect::SQUARE_TEST, 200);
+        println!("square_2d {s}: pressure scatter {scatter:.4}, shape error {shape:.4}");
+        figures.push((scatter, shape));
+    }
+    let (ssph, disph) = (figures[0], figures[1]);
+    // Measured: disph 0.032 / 0.03, ssph 0.12 / 0.1.
+    assert!(disph.0 < 0.05, "disph pressure scatter {}", disph.0);
+    assert!(disph.0 < 0.5 * ssph.0, "disph {} should beat ssph {}", disph.0, ssph.0);
+    assert!(disph.1 < ssph.1, "disph shape {} vs ssph {}", disph.1, ssph.1);
+}
+
+#[test]
+fn hugoniot_al_1d_plateau_and_shock_speed() {
+    let al = Eos::Tillotson(Tillotson {
+        rho0: 2700.0,
+        big_a: 75.2e9,
+        big_b: 65.0e9,
+        a: 0.5,
+        b: 1.63,
+        alpha: 5.0,
+        beta: 5.0,
+        e0: 5.0e6,
+        e_iv: 3.0e6,
+        e_cv: 13.9e6,
+        tension: Tension::Allow,
+        cs_min: 0.0,
+    });
+    let h = planar_hugoniot(&al, 2700.0, 2500.0).expect("the Hugoniot exists");
+    assert!((h.pressure / 59.9e9 - 1.0).abs() < 0.005);
+    for s in SCHEMES {
+        let (_t, dir) = run("workflows/verification/hugoniot_al_1d.ej", &[&scheme(s)], &[]);
+        let mut fronts = Vec::new();
+        for k in [1, 3] {
+            let snap = snapshot(&dir, k);
+            let x = column(&snap, "Coordinates", 0);
+            let p = f64s(&snap, "Pressure");
+            let target: Vec<bool> = snap.u32_field("BodyID").unwrap().iter().map(|&b| b == 1).collect();
+            // Shock front: the farthest target particle above half the Hugoniot pressure.
+            let front = (0..x.len())
+                .filter(|&i| target[i] && p[i] > 0.5 * h.pressure)
+                .map(|i| x[i])
+                .fold(f64::MIN, f64::max);
+            // Plateau: target particles between a quarter and three quarters of the way to the front.
+            let plateau: Vec<f64> = (0..x.len())
+                .filter(|&i| target[i] && x[i] > 0.25 * front && x[i] < 0.75 * front)
+                .map(|i| p[i])
+                .collect();
+            let mean = plateau.iter().sum::<f64>() / plateau.len() as f64;
+            let err = mean / h.pressure - 1.0;
+            println!(
+                "hugoniot {s} t = {:.2e}: plateau {:.3} GPa ({:+.3}%), front {front:.4e} m",
+                snap.header.time,
+                mean / 1e9,
+                100.0 * err
+            );
+            assert!(plateau.len() > 20);
+            assert!(err.abs() < 0.03, "{s}: plateau {mean} vs {}", h.pressure);
+            fronts.push((snap.header.time, front));
+        }
+        let speed = (fronts[1].1 - fronts[0].1) / (fronts[1].0 - fronts[0].0);
+        println!("hugoniot {s}: shock speed {speed:.1} m/s vs {:.1}", h.shock_speed);
+        assert!((speed / h.shock_speed - 1.0).abs() < 0.03, "{s}: shock speed {speed}");
+    }
+}
+
+#[test]
+fn slab_at_rest_stays_at_rest() {
+    let c0 = (75.2e9f64 / 2700.0).sqrt();
+    let cases: [(&str, &[&str]); 3] = [
+        ("disph", &["simulation.scheme=disph"]),
+        (
+            "ssph, continuity density",
+            &["simulation.scheme=ssph", "simulation.scheme.density=continuity"],
+        ),
+        ("ssph, summed density", &["simulation.scheme=ssph"]),
+    ];
+    for (name, sets) in cases {
+        let (_t, dir) = run("workflows/verification/slab_rest_2d.ej", sets, &[]);
+        let snap = snapshot(&dir, 2);
+        let vmax = f64s(&snap, "Velocities")
+            .chunks(3)
+            .map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt())
+            .fold(0.0, f64::max);
+        println!("slab_rest_2d {name}: max speed {vmax:.3e} m/s = {:.2e} c0", vmax / c0);
+        if name.contains("summed") {
+            // Summation underestimates the density at the free surface and
+            // pulls it inward; this is reported, not required.
+            continue;
+        }
+        assert!(vmax < 1e-3 * c0, "{name}: {vmax} m/s");
+    }
+}
+
+#[test]
+fn kh_2d_mode_grows() {
+    for s in SCHEMES {
+        let (_t, dir) = run(
+            "workflows/verification/kh_2d.ej",
+            &[&scheme(s), "run.end_time=1.0"],
+            &[],
+        );
+        let amp = |k: u32| {
+            let snap = snapshot(&dir, k);
+            let x = column(&snap, "Coordinates", 0);
+            let y = column(&snap, "Coordinates", 1);
+            let vy = column(&snap, "Velocities", 1);
+            let vol: Vec<f64> = f64s(&snap, "Masses")
+                .iter()
+                .zip(f64s(&snap, "Density"))
+                .map(|(m, r)| m / r)
+                .collect();
+            (snap.header.time, analysis::kh_mode_amplitude(&x, &y, &vy, &vol))
+        };
+        let (t0, a0) = amp(0);
+        let (t1, a1) = amp(4);
+        assert!(t0 == 0.0 && (t1 - 1.0).abs() < 1e-12);
+        let linear = (analysis::kh_linear_growth_rate(1.0, 2.0, 1.0, 0.5) * t1).exp();
+        println!("kh_2d {s}: mode amplitude {a0:.4} -> {a1:.4} at t = 1 (x{:.2}; sharp-interface linear theory x{linear:.0})", a1 / a0);
+        if s == "disph" {
+            assert!(a1 > 1.3 * a0, "disph: the mode must grow: {a0} -> {a1}");
+        }
+    }
+}
