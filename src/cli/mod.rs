@@ -68,6 +68,9 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Print cost figures (timings per step, rates, memory) as `key value` lines.
+        #[arg(long)]
+        stats: bool,
     },
 }
 
@@ -113,6 +116,7 @@ fn dispatch(command: Command) -> u8 {
             workflow,
             output,
             threads,
+            stats,
         } => {
             let w = match load(&workflow) {
                 Ok(w) => w,
@@ -136,6 +140,9 @@ fn dispatch(command: Command) -> u8 {
                         summary.wall_seconds,
                         summary.particle_steps_per_second()
                     ));
+                    if stats {
+                        out(&summary.stats());
+                    }
                     exit::SUCCESS
                 }
                 Err(e) => {

@@ -90,6 +90,40 @@ pub trait Kernel<const D: usize>: Copy + Send + Sync + Default + 'static {
         (c * w, c * inv_h * dw)
     }
 
+    /// Per-particle factors for the hot loops, computed once per h: pair
+    /// loops then need no division or power.
+    #[inline]
+    fn factors(h: f64) -> Factors {
+        let big_h = Self::support(h);
+        let inv = 1.0 / big_h;
+        let w_norm = Self::NORM * pow_d::<D>(inv);
+        Factors {
+            support: big_h,
+            inv_support: inv,
+            w_norm,
+            dw_norm: w_norm * inv,
+        }
+    }
+
+    /// `∂W/∂r` from precomputed factors; zero at and beyond the support.
+    #[inline(always)]
+    fn dw_dr_with(r: f64, f: &Factors) -> f64 {
+        if r >= f.support {
+            return 0.0;
+        }
+        f.dw_norm * Self::shape(r * f.inv_support).1
+    }
+
+    /// `(W, ∂W/∂r)` from precomputed factors; zero at and beyond the support.
+    #[inline(always)]
+    fn w_dw_with(r: f64, f: &Factors) -> (f64, f64) {
+        if r >= f.support {
+            return (0.0, 0.0);
+        }
+        let (w, dw) = Self::shape(r * f.inv_support);
+        (f.w_norm * w, f.dw_norm * dw)
+    }
+
     /// Derivative with respect to the smoothing length,
     /// `∂W/∂h = −(D W + r ∂W/∂r) / h` (from `W = h^{-D} f(r/h)`).
     #[inline]
@@ -100,6 +134,15 @@ pub trait Kernel<const D: usize>: Copy + Send + Sync + Default + 'static {
 }
 
 /// Cubic B-spline M4 (Schoenberg 1946; Monaghan & Lattanzio 1985).
+/// Kernel factors of one smoothing length: H, 1/H, C/H^D and C/H^(D+1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Factors {
+    pub support: f64,
+    pub inv_support: f64,
+    pub w_norm: f64,
+    pub dw_norm: f64,
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct CubicSpline;
 

@@ -36,7 +36,10 @@ pub struct RunSummary {
     pub time: f64,
     pub snapshots: u32,
     pub wall_seconds: f64,
+    /// Mean neighbours inside the kernel support.
     pub mean_neighbours: f64,
+    /// Peak resident memory of the process, where the OS reports it.
+    pub peak_memory_bytes: Option<u64>,
     pub energy_error: f64,
     pub timings: Timings,
     pub clamps: simulation::Clamps,
@@ -247,7 +250,8 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         time: sim.time,
         snapshots,
         wall_seconds: wall.elapsed().as_secs_f64(),
-        mean_neighbours: sim.neighbours().mean(),
+        mean_neighbours: sim.mean_gather_neighbours(),
+        peak_memory_bytes: peak_memory(),
         energy_error: (energy1 - energy0) / energy0.abs().max(f64::MIN_POSITIVE),
         timings: sim.timings,
         clamps: sim.clamps,
@@ -304,4 +308,48 @@ fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) ->
         s.mass[i] * (0.5 * v2 + s.u[i] + pot)
     };
     crate::parallel::deterministic_sum(s.len(), per)
+}
+
+/// Peak resident set size (VmHWM) from /proc, on Linux.
+fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+impl RunSummary {
+    /// `key value` lines for scripts (`ejecta run --stats`).
+    pub fn stats(&self) -> String {
+        let t = &self.timings;
+        let per_step = |x: f64| x / self.steps.max(1) as f64;
+        let rate = self.particle_steps_per_second();
+        let mut lines = vec![
+            format!("particles {}", self.particles),
+            format!("steps {}", self.steps),
+            format!("wall_seconds {:.4}", self.wall_seconds),
+            format!("particle_steps_per_second {rate:.1}"),
+            format!("mean_neighbours {:.2}", self.mean_neighbours),
+            format!(
+                "effective_interactions_per_second {:.4e}",
+                rate * self.mean_neighbours * 2.0
+            ),
+            format!("seconds_per_step_tree {:.6}", per_step(t.tree)),
+            format!("seconds_per_step_neighbours {:.6}", per_step(t.neighbours)),
+            format!("seconds_per_step_density {:.6}", per_step(t.density)),
+            format!("seconds_per_step_force {:.6}", per_step(t.force)),
+            format!("seconds_per_step_integration {:.6}", per_step(t.integration)),
+            format!("seconds_per_step_io {:.6}", per_step(t.io)),
+            format!("energy_error {:.4e}", self.energy_error),
+            format!("energy_clamps {}", self.clamps.energy),
+        ];
+        if let Some(m) = self.peak_memory_bytes {
+            lines.push(format!("peak_memory_bytes {m}"));
+            lines.push(format!(
+                "peak_memory_bytes_per_particle {:.1}",
+                m as f64 / self.particles.max(1) as f64
+            ));
+        }
+        lines.join("\n") + "\n"
+    }
 }

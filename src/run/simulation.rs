@@ -16,7 +16,7 @@ use std::time::Instant;
 
 /// Neighbour lists reach this factor beyond each particle's support, so
 /// that h can grow during its iteration without a new search.
-const SKIN: f64 = 1.15;
+const SKIN: f64 = 1.06;
 /// Re-sort along the Morton curve once particles may have moved this
 /// fraction of the mean support since the last sort.
 const RESORT_FRACTION: f64 = 0.25;
@@ -89,8 +89,23 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         Ok(sim)
     }
 
-    pub fn neighbours(&self) -> &Neighbours {
-        &self.neighbours
+    /// Mean number of neighbours inside each particle's own support H_i,
+    /// itself included: the neighbour number of the density sums.
+    pub fn mean_gather_neighbours(&self) -> f64 {
+        let s = &self.state;
+        let count = |i: usize| {
+            let hs = K::support(s.h[i]);
+            1.0 + self
+                .neighbours
+                .of(i)
+                .iter()
+                .filter(|&&j| {
+                    let d = self.space.separation(&s.pos[i], &s.pos[j as usize]);
+                    tree::space::dot(&d, &d) < hs * hs
+                })
+                .count() as f64
+        };
+        crate::parallel::deterministic_sum(s.len(), count) / s.len().max(1) as f64
     }
 
     fn sort_if_needed(&mut self) {

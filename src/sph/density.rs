@@ -26,7 +26,7 @@ pub struct Smoothing {
 }
 
 const MAX_ITER: usize = 60;
-const TOLERANCE: f64 = 1e-10;
+const TOLERANCE: f64 = 1e-6;
 
 /// h, ρ̄, w̄, c, ∇·v and |∇×v| of one particle.
 type Solved = (f64, f64, f64, f64, f64, f64);
@@ -49,16 +49,10 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
     let results: Vec<Result<Solved, (bool, Failure)>> = (0..s.len())
         .into_par_iter()
-        .map_init(Vec::new, |r2: &mut Vec<f64>, i| {
-            let nbrs = nb.of(i);
-            r2.clear();
-            r2.extend(nbrs.iter().map(|&j| {
-                let dx = space.separation(&pos[i], &pos[j as usize]);
-                dot(&dx, &dx)
-            }));
-            let h = solve_h::<D, K>(s.h[i], mass[i], nbrs, r2, mass, radius[i], set, i)?;
-            let (rho, drho) = sums::<D, K>(h, mass[i], nbrs, r2, mass);
-            let (sum, dsum) = sums::<D, K>(h, w[i], nbrs, r2, w);
+        .map_init(Local::<D>::default, |local, i| {
+            local.gather(space, pos, i, nb.of(i), radius[i]);
+            let h = solve_h::<D, K>(s.h[i], mass[i], local, mass, radius[i], set, i)?;
+            let [rho, drho, sum, dsum] = sums::<D, K>(h, mass[i], w[i], local, mass, w);
             let scale = h / (D as f64 * rho);
             let omega = 1.0 + scale * drho;
             let c = scale * dsum / omega;
@@ -73,7 +67,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                     },
                 ));
             }
-            let (div, curl) = div_curl::<D, K>(space, i, h, omega, rho, nbrs, pos, vel, mass);
+            let (div, curl) = div_curl::<D, K>(i, h, omega, rho, local, vel, mass);
             Ok((h, rho, sum, c, div, curl))
         })
         .collect();
@@ -99,18 +93,68 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     }
 }
 
-/// Σ_j w_j W(r_ij, h) and Σ_j w_j ∂W/∂h, self term included.
+/// One particle's neighbours within its search radius, with their
+/// separations and distances, gathered once and reused by every sum.
+#[derive(Default)]
+struct Local<const D: usize> {
+    j: Vec<u32>,
+    r: Vec<f64>,
+    dx: Vec<[f64; D]>,
+}
+
+impl<const D: usize> Local<D> {
+    fn gather(&mut self, space: &Space<D>, pos: &[[f64; D]], i: usize, nbrs: &[u32], radius: f64) {
+        self.j.clear();
+        self.r.clear();
+        self.dx.clear();
+        let r2max = radius * radius;
+        for &j in nbrs {
+            let dx = space.separation(&pos[i], &pos[j as usize]);
+            let r2 = dot(&dx, &dx);
+            if r2 < r2max {
+                self.j.push(j);
+                self.r.push(r2.sqrt());
+                self.dx.push(dx);
+            }
+        }
+    }
+}
+
+/// Σ_j m_j W, Σ_j m_j ∂W/∂h, and the same over the weights w, self included.
 #[inline]
-fn sums<const D: usize, K: Kernel<D>>(h: f64, wi: f64, nbrs: &[u32], r2: &[f64], w: &[f64]) -> (f64, f64) {
-    let support2 = K::support(h) * K::support(h);
-    let mut sum = wi * K::w(0.0, h);
-    let mut dsum = wi * K::dw_dh(0.0, h);
-    for (&j, &q) in nbrs.iter().zip(r2) {
-        if q < support2 {
-            let r = q.sqrt();
-            let wj = w[j as usize];
-            sum += wj * K::w(r, h);
-            dsum += wj * K::dw_dh(r, h);
+fn sums<const D: usize, K: Kernel<D>>(h: f64, mi: f64, wi: f64, local: &Local<D>, m: &[f64], w: &[f64]) -> [f64; 4] {
+    let f = K::factors(h);
+    let (w0, dw0) = (K::w(0.0, h), K::dw_dh(0.0, h));
+    let mut out = [mi * w0, mi * dw0, wi * w0, wi * dw0];
+    let inv_h = 1.0 / h;
+    for (&j, &r) in local.j.iter().zip(&local.r) {
+        if r < f.support {
+            let (wk, dwdr) = K::w_dw_with(r, &f);
+            // ∂W/∂h = −(D W + r ∂W/∂r)/h.
+            let dwdh = -(D as f64 * wk + r * dwdr) * inv_h;
+            let (mj, wj) = (m[j as usize], w[j as usize]);
+            out[0] += mj * wk;
+            out[1] += mj * dwdh;
+            out[2] += wj * wk;
+            out[3] += wj * dwdh;
+        }
+    }
+    out
+}
+
+/// Σ_j m_j W and Σ_j m_j ∂W/∂h alone, for the h iteration.
+#[inline]
+fn mass_sums<const D: usize, K: Kernel<D>>(h: f64, mi: f64, local: &Local<D>, m: &[f64]) -> (f64, f64) {
+    let f = K::factors(h);
+    let mut sum = mi * K::w(0.0, h);
+    let mut dsum = mi * K::dw_dh(0.0, h);
+    let inv_h = 1.0 / h;
+    for (&j, &r) in local.j.iter().zip(&local.r) {
+        if r < f.support {
+            let (wk, dwdr) = K::w_dw_with(r, &f);
+            let mj = m[j as usize];
+            sum += mj * wk;
+            dsum -= mj * (D as f64 * wk + r * dwdr) * inv_h;
         }
     }
     (sum, dsum)
@@ -121,8 +165,7 @@ fn sums<const D: usize, K: Kernel<D>>(h: f64, wi: f64, nbrs: &[u32], r2: &[f64],
 fn solve_h<const D: usize, K: Kernel<D>>(
     h0: f64,
     wi: f64,
-    nbrs: &[u32],
-    r2: &[f64],
+    local: &Local<D>,
     w: &[f64],
     radius: f64,
     set: Smoothing,
@@ -132,7 +175,7 @@ fn solve_h<const D: usize, K: Kernel<D>>(
     let target = wi * set.eta.powi(dim);
     let h_cap = (radius / K::GAMMA).min(set.h_max);
     let residual = |h: f64| {
-        let (sum, dsum) = sums::<D, K>(h, wi, nbrs, r2, w);
+        let (sum, dsum) = mass_sums::<D, K>(h, wi, local, w);
         let hd = h.powi(dim);
         (sum * hd - target, dsum * hd + D as f64 * sum * hd / h)
     };
@@ -198,36 +241,30 @@ fn solve_h<const D: usize, K: Kernel<D>>(
 /// Mass-weighted in both schemes: the continuity equation of DISPH then
 /// conserves mass across shocks, which a pressure-weighted estimate does
 /// not where the pressure jumps by orders of magnitude.
-#[allow(clippy::too_many_arguments)]
 #[inline]
 fn div_curl<const D: usize, K: Kernel<D>>(
-    space: &Space<D>,
     i: usize,
     h: f64,
     omega: f64,
     rho: f64,
-    nbrs: &[u32],
-    pos: &[[f64; D]],
+    local: &Local<D>,
     vel: &[[f64; D]],
     mass: &[f64],
 ) -> (f64, f64) {
-    let support = K::support(h);
+    let f = K::factors(h);
     let mut div = 0.0;
     let mut curl = [0.0f64; 3];
-    for &j in nbrs {
-        let j = j as usize;
-        let dx = space.separation(&pos[i], &pos[j]);
-        let r2 = dot(&dx, &dx);
-        if r2 >= support * support || r2 == 0.0 {
+    for ((&j, &r), dx) in local.j.iter().zip(&local.r).zip(&local.dx) {
+        if r >= f.support || r == 0.0 {
             continue;
         }
-        let r = r2.sqrt();
-        let g = mass[j] * K::dw_dr(r, h) / r;
+        let j = j as usize;
+        let g = mass[j] * K::dw_dr_with(r, &f) / r;
         let mut dv = [0.0; D];
         for a in 0..D {
             dv[a] = vel[i][a] - vel[j][a];
         }
-        div += g * dot(&dv, &dx);
+        div += g * dot(&dv, dx);
         // (v_ij × r_ij); D is a compile-time constant here.
         if D == 2 {
             curl[2] += g * (dv[0] * dx[1] - dv[1] * dx[0]);

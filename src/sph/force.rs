@@ -5,7 +5,7 @@
 
 use super::particles::{Derived, State};
 use super::viscosity::Viscosity;
-use crate::kernel::Kernel;
+use crate::kernel::{Factors, Kernel};
 use crate::tree::space::dot;
 use crate::tree::{Neighbours, Space};
 use rayon::prelude::*;
@@ -19,9 +19,10 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     av: Viscosity,
     evolve_density: bool,
 ) {
+    let factors: Vec<Factors> = s.h.par_iter().map(|&h| K::factors(h)).collect();
     let inputs = Inputs {
         pos: &s.pos,
-        h: &s.h,
+        factors: &factors,
         mass: &s.mass,
         weight: &d.weight,
         coef: &d.force_coef,
@@ -48,7 +49,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
 /// What the force pass reads.
 struct Inputs<'a, const D: usize> {
     pos: &'a [[f64; D]],
-    h: &'a [f64],
+    factors: &'a [Factors],
     mass: &'a [f64],
     weight: &'a [f64],
     coef: &'a [f64],
@@ -67,10 +68,10 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
     p: &Inputs<D>,
     av: Viscosity,
 ) -> ([f64; D], f64, f64) {
-    let (pos, h, mass, w, g, vel, corr) = (p.pos, p.h, p.mass, p.weight, p.coef, p.vel, p.grad_h);
+    let (pos, mass, w, g, vel, corr) = (p.pos, p.mass, p.weight, p.coef, p.vel, p.grad_h);
     let (rho, c, lim) = (p.rho, p.sound_speed, p.limiter);
-    let hi = h[i];
-    let support_i = K::support(hi);
+    let fi = p.factors[i];
+    let support_i = fi.support;
     let mut acc = [0.0; D];
     let mut du_pressure = 0.0;
     let mut du_visc = 0.0;
@@ -79,14 +80,15 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
         let j = j as usize;
         let dx = space.separation(&pos[i], &pos[j]);
         let r2 = dot(&dx, &dx);
-        let hj = h[j];
-        let support_j = K::support(hj);
+        let fj = &p.factors[j];
+        let support_j = fj.support;
         if r2 == 0.0 || (r2 >= support_i * support_i && r2 >= support_j * support_j) {
             continue;
         }
         let r = r2.sqrt();
-        let gi = if r < support_i { K::dw_dr(r, hi) / r } else { 0.0 };
-        let gj = if r < support_j { K::dw_dr(r, hj) / r } else { 0.0 };
+        let inv_r = 1.0 / r;
+        let gi = K::dw_dr_with(r, &fi) * inv_r;
+        let gj = K::dw_dr_with(r, fj) * inv_r;
         let mut dv = [0.0; D];
         for a in 0..D {
             dv[a] = vel[i][a] - vel[j][a];

@@ -9,7 +9,12 @@ use rayon::prelude::*;
 pub use space::Space;
 
 /// Particles per leaf at most.
-pub const LEAF_SIZE: usize = 12;
+pub const LEAF_SIZE: usize = 8;
+/// Particles per walk group at most: the neighbour search walks the tree
+/// once per group and tests each particle against the group's candidate
+/// leaves, which amortises the walk while small leaves keep the candidate
+/// volume close to the search sphere.
+pub const GROUP_SIZE: usize = 64;
 
 #[derive(Clone, Debug)]
 struct Node<const D: usize> {
@@ -29,6 +34,9 @@ struct Node<const D: usize> {
 pub struct Tree<const D: usize> {
     nodes: Vec<Node<D>>,
     leaves: Vec<u32>,
+    /// Nodes of at most GROUP_SIZE particles whose parent holds more, in
+    /// particle order; they partition the particles.
+    groups: Vec<u32>,
 }
 
 /// Neighbour lists in compressed rows: the neighbours of particle `i` are
@@ -87,6 +95,7 @@ impl<const D: usize> Tree<D> {
         let mut tree = Tree {
             nodes: Vec::with_capacity(2 * n / LEAF_SIZE + 8),
             leaves: Vec::new(),
+            groups: Vec::new(),
         };
         if n == 0 {
             return tree;
@@ -119,6 +128,16 @@ impl<const D: usize> Tree<D> {
             .collect();
         // Leaves in particle order, so that rows of neighbour lists line up.
         tree.leaves.sort_unstable_by_key(|&l| tree.nodes[l as usize].start);
+        let mut stack = vec![0u32];
+        while let Some(k) = stack.pop() {
+            let node = &tree.nodes[k as usize];
+            if node.n_children == 0 || (node.end - node.start) as usize <= GROUP_SIZE {
+                tree.groups.push(k);
+            } else {
+                stack.extend(node.first_child..node.first_child + node.n_children);
+            }
+        }
+        tree.groups.sort_unstable_by_key(|&g| tree.nodes[g as usize].start);
         tree
     }
 
@@ -229,10 +248,11 @@ impl<const D: usize> Tree<D> {
     /// last `refresh`), one compressed row per particle.
     pub fn neighbours(&self, space: &Space<D>, pos: &[[f64; D]], radius: &[f64]) -> Neighbours {
         let n = pos.len();
+        let fast = self.images_are_uniform(space);
         let rows: Vec<(Vec<u32>, Vec<u32>)> = self
-            .leaves
+            .groups
             .par_iter()
-            .map_init(Vec::new, |candidates: &mut Vec<u32>, &l| {
+            .map_init(Vec::new, |candidates: &mut Vec<(u32, [f64; D])>, &l| {
                 let leaf = &self.nodes[l as usize];
                 candidates.clear();
                 self.candidate_leaves(space, leaf, candidates);
@@ -241,16 +261,29 @@ impl<const D: usize> Tree<D> {
                 for i in leaf.start as usize..leaf.end as usize {
                     let before = list.len();
                     let (xi, ri) = (&pos[i], radius[i]);
-                    for &c in candidates.iter() {
-                        let c = &self.nodes[c as usize];
-                        for j in c.start as usize..c.end as usize {
-                            if j == i {
+                    for (c, shift) in candidates.iter() {
+                        let c = &self.nodes[*c as usize];
+                        let range = c.start as usize..c.end as usize;
+                        if fast {
+                            // Skip leaves out of reach of this particle.
+                            let mut d2 = 0.0;
+                            for a in 0..D {
+                                let x = xi[a] - shift[a];
+                                let g = (c.lo[a] - x).max(x - c.hi[a]).max(0.0);
+                                d2 += g * g;
+                            }
+                            let reach = ri.max(c.rmax);
+                            if d2 >= reach * reach {
                                 continue;
                             }
-                            let d = space.separation(xi, &pos[j]);
-                            let r = ri.max(radius[j]);
-                            if space::dot(&d, &d) < r * r {
-                                list.push(j as u32);
+                            push_within(xi, ri, i, range, shift, pos, radius, &mut list);
+                        } else {
+                            for j in range {
+                                let d = space.separation(xi, &pos[j]);
+                                let r = ri.max(radius[j]);
+                                if j != i && space::dot(&d, &d) < r * r {
+                                    list.push(j as u32);
+                                }
                             }
                         }
                     }
@@ -275,8 +308,29 @@ impl<const D: usize> Tree<D> {
         out
     }
 
-    /// Leaves that may hold neighbours of particles in `leaf`, in key order.
-    fn candidate_leaves(&self, space: &Space<D>, leaf: &Node<D>, out: &mut Vec<u32>) {
+    /// Whether one periodic image per pair of leaves is exact: when leaves
+    /// and search radii are small against the period, the minimum image of
+    /// every pair within reach is the image that brings the two leaf boxes
+    /// together, and the inner loop needs no per-pair wrapping.
+    fn images_are_uniform(&self, space: &Space<D>) -> bool {
+        let Some(root) = self.nodes.first() else { return true };
+        (0..D).all(|a| {
+            let l = space.period[a];
+            if l <= 0.0 {
+                return true;
+            }
+            let extent = self
+                .leaves
+                .iter()
+                .map(|&k| self.nodes[k as usize].hi[a] - self.nodes[k as usize].lo[a])
+                .fold(0.0, f64::max);
+            root.rmax + 2.0 * extent < 0.5 * l
+        })
+    }
+
+    /// Leaves that may hold neighbours of particles in `leaf`, in key order,
+    /// each with the periodic image shift that brings it closest.
+    fn candidate_leaves(&self, space: &Space<D>, leaf: &Node<D>, out: &mut Vec<(u32, [f64; D])>) {
         let mut stack = vec![0u32];
         while let Some(k) = stack.pop() {
             let node = &self.nodes[k as usize];
@@ -290,7 +344,19 @@ impl<const D: usize> Tree<D> {
                 continue;
             }
             if node.n_children == 0 {
-                out.push(k);
+                let mut shift = [0.0; D];
+                for a in 0..D {
+                    let l = space.period[a];
+                    if l > 0.0 {
+                        let gap = |s: f64| (node.lo[a] + s - leaf.hi[a]).max(leaf.lo[a] - node.hi[a] - s).max(0.0);
+                        let best = [0.0, l, -l]
+                            .into_iter()
+                            .min_by(|x, y| gap(*x).total_cmp(&gap(*y)))
+                            .expect("three images");
+                        shift[a] = best;
+                    }
+                }
+                out.push((k, shift));
             } else {
                 // Push in reverse so that children pop in key order.
                 for c in (node.first_child..node.first_child + node.n_children).rev() {
@@ -298,6 +364,41 @@ impl<const D: usize> Tree<D> {
                 }
             }
         }
+    }
+}
+
+/// Appends the j in `range` with |x_i − (x_j + shift)| < max(R_i, R_j),
+/// branch-free: each candidate is written, and kept only when it qualifies.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn push_within<const D: usize>(
+    xi: &[f64; D],
+    ri: f64,
+    i: usize,
+    range: std::ops::Range<usize>,
+    shift: &[f64; D],
+    pos: &[[f64; D]],
+    radius: &[f64],
+    list: &mut Vec<u32>,
+) {
+    const CHUNK: usize = 64;
+    let mut buf = [0u32; CHUNK];
+    let (mut start, end) = (range.start, range.end);
+    while start < end {
+        let stop = end.min(start + CHUNK);
+        let mut n = 0;
+        for j in start..stop {
+            let mut r2 = 0.0;
+            for a in 0..D {
+                let d = xi[a] - (pos[j][a] + shift[a]);
+                r2 += d * d;
+            }
+            let r = ri.max(radius[j]);
+            buf[n] = j as u32;
+            n += usize::from(r2 < r * r && j != i);
+        }
+        list.extend_from_slice(&buf[..n]);
+        start = stop;
     }
 }
 
