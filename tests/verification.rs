@@ -206,12 +206,17 @@ fn kh_2d_mode_grows() {
             (snap.header.time, analysis::kh_mode_amplitude(&x, &y, &vy, &vol))
         };
         let (t0, a0) = amp(0);
+        let (th, ah) = amp(2);
         let (t1, a1) = amp(4);
-        assert!(t0 == 0.0 && (t1 - 1.0).abs() < 1e-12);
-        let linear = (analysis::kh_linear_growth_rate(1.0, 2.0, 1.0, 0.5) * t1).exp();
-        println!("kh_2d {s}: mode amplitude {a0:.4} -> {a1:.4} at t = 1 (x{:.2}; sharp-interface linear theory x{linear:.0})", a1 / a0);
-        if s == "disph" {
-            assert!(a1 > 1.3 * a0, "disph: the mode must grow: {a0} -> {a1}");
-        }
+        assert!(t0 == 0.0 && (th - 0.5).abs() < 1e-12 && (t1 - 1.0).abs() < 1e-12);
+        // Exponential growth rate after the initial transient, against the
+        // sharp-interface linear rate σ = k Δv √(ρ1 ρ2)/(ρ1 + ρ2) = 5.92
+        // (the smooth McNally profile grows somewhat slower).
+        let rate = (a1 / ah).ln() / (t1 - th);
+        let sigma = analysis::kh_linear_growth_rate(1.0, 2.0, 1.0, 0.5);
+        println!("kh_2d {s}: mode amplitude {a0:.4} -> {ah:.4} (t = 0.5) -> {a1:.4} (t = 1); growth rate {rate:.2} vs linear {sigma:.2}");
+        // Measured: 2.8 (disph), 2.7 (ssph) at 64 x 64.
+        assert!(rate > sigma / 2.5, "{s}: growth rate {rate} vs {sigma}");
+        assert!(a1 > 3.0 * a0, "{s}: the mode must grow: {a0} -> {a1}");
     }
 }

@@ -19,7 +19,7 @@ use std::time::Instant;
 const SKIN: f64 = 1.06;
 /// Re-sort along the Morton curve once particles may have moved this
 /// fraction of the mean support since the last sort.
-const RESORT_FRACTION: f64 = 0.25;
+const RESORT_FRACTION: f64 = 0.02;
 
 #[derive(Clone, Copy, Debug)]
 pub struct Settings<const D: usize> {

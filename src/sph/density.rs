@@ -33,6 +33,7 @@ type Solved = (f64, f64, f64, f64, f64, f64);
 
 /// Result of the pass for the particles whose support outgrew their
 /// neighbour-list radius: they need longer lists.
+#[derive(Debug)]
 pub struct Overflow(pub Vec<usize>);
 
 /// Runs the pass. On return `s.h`, `d.rho_sum`, `d.weight_sum`, `d.grad_h`,
@@ -47,12 +48,18 @@ pub fn pass<const D: usize, K: Kernel<D>>(
 ) -> Result<Result<(), Overflow>, Failure> {
     let (pos, mass) = (&s.pos, &s.mass);
     let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
+    // SSPH's weights are the masses: the weighted sums are the mass sums.
+    let masses = w == mass;
     let results: Vec<Result<Solved, (bool, Failure)>> = (0..s.len())
         .into_par_iter()
         .map_init(Local::<D>::default, |local, i| {
             local.gather(space, pos, i, nb.of(i), radius[i]);
-            let h = solve_h::<D, K>(s.h[i], mass[i], local, mass, radius[i], set, i)?;
-            let [rho, drho, sum, dsum] = sums::<D, K>(h, mass[i], w[i], local, mass, w);
+            let (h, rho, drho) = solve_h::<D, K>(s.h[i], mass[i], local, mass, radius[i], set, i)?;
+            let (sum, dsum) = if masses {
+                (rho, drho)
+            } else {
+                mass_sums::<D, K>(h, w[i], local, w)
+            };
             let scale = h / (D as f64 * rho);
             let omega = 1.0 + scale * drho;
             let c = scale * dsum / omega;
@@ -120,29 +127,7 @@ impl<const D: usize> Local<D> {
     }
 }
 
-/// Σ_j m_j W, Σ_j m_j ∂W/∂h, and the same over the weights w, self included.
-#[inline]
-fn sums<const D: usize, K: Kernel<D>>(h: f64, mi: f64, wi: f64, local: &Local<D>, m: &[f64], w: &[f64]) -> [f64; 4] {
-    let f = K::factors(h);
-    let (w0, dw0) = (K::w(0.0, h), K::dw_dh(0.0, h));
-    let mut out = [mi * w0, mi * dw0, wi * w0, wi * dw0];
-    let inv_h = 1.0 / h;
-    for (&j, &r) in local.j.iter().zip(&local.r) {
-        if r < f.support {
-            let (wk, dwdr) = K::w_dw_with(r, &f);
-            // ∂W/∂h = −(D W + r ∂W/∂r)/h.
-            let dwdh = -(D as f64 * wk + r * dwdr) * inv_h;
-            let (mj, wj) = (m[j as usize], w[j as usize]);
-            out[0] += mj * wk;
-            out[1] += mj * dwdh;
-            out[2] += wj * wk;
-            out[3] += wj * dwdh;
-        }
-    }
-    out
-}
-
-/// Σ_j m_j W and Σ_j m_j ∂W/∂h alone, for the h iteration.
+/// Σ_j w_j W and Σ_j w_j ∂W/∂h, self term included.
 #[inline]
 fn mass_sums<const D: usize, K: Kernel<D>>(h: f64, mi: f64, local: &Local<D>, m: &[f64]) -> (f64, f64) {
     let f = K::factors(h);
@@ -160,7 +145,9 @@ fn mass_sums<const D: usize, K: Kernel<D>>(h: f64, mi: f64, local: &Local<D>, m:
     (sum, dsum)
 }
 
-/// Solves h^D w̄(h) = w_i η^D, keeping the support within `radius`.
+/// Solves h^D ρ̄(h) = m_i η^D, keeping the support within `radius`; returns
+/// h with ρ̄ and ∂ρ̄/∂h there. On convergence the last evaluated h is kept
+/// (it is within the tolerance), so its sums need no extra pass.
 #[allow(clippy::too_many_arguments)]
 fn solve_h<const D: usize, K: Kernel<D>>(
     h0: f64,
@@ -170,19 +157,23 @@ fn solve_h<const D: usize, K: Kernel<D>>(
     radius: f64,
     set: Smoothing,
     i: usize,
-) -> Result<f64, (bool, Failure)> {
+) -> Result<(f64, f64, f64), (bool, Failure)> {
     let dim = D as i32;
     let target = wi * set.eta.powi(dim);
     let h_cap = (radius / K::GAMMA).min(set.h_max);
     let residual = |h: f64| {
         let (sum, dsum) = mass_sums::<D, K>(h, wi, local, w);
         let hd = h.powi(dim);
-        (sum * hd - target, dsum * hd + D as f64 * sum * hd / h)
+        (sum * hd - target, dsum * hd + D as f64 * sum * hd / h, sum, dsum)
+    };
+    let at = |h: f64| {
+        let (sum, dsum) = mass_sums::<D, K>(h, wi, local, w);
+        (h, sum, dsum)
     };
     let (mut lo, mut hi) = (set.h_min, f64::INFINITY);
     let mut h = h0.clamp(set.h_min, h_cap);
     for _ in 0..MAX_ITER {
-        let (f, df) = residual(h);
+        let (f, df, sum, dsum) = residual(h);
         if f < 0.0 {
             lo = lo.max(h);
         } else {
@@ -203,7 +194,7 @@ fn solve_h<const D: usize, K: Kernel<D>>(
                 // The solution lies beyond the cap: clamp at h_max, or ask
                 // for a longer neighbour list.
                 if h_cap >= set.h_max {
-                    return Ok(set.h_max);
+                    return Ok(at(set.h_max));
                 }
                 return Err((
                     true,
@@ -219,10 +210,10 @@ fn solve_h<const D: usize, K: Kernel<D>>(
             next = 0.5 * (lo.max(set.h_min) + hi);
         }
         if next <= set.h_min {
-            return Ok(set.h_min);
+            return Ok(at(set.h_min));
         }
         if (next - h).abs() <= TOLERANCE * h {
-            return Ok(next);
+            return Ok((h, sum, dsum));
         }
         h = next;
     }
