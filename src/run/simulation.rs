@@ -135,6 +135,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             self.tree.refresh(&s.pos, &d.search_radius);
             let t1 = Instant::now();
             self.timings.tree += (t1 - t).as_secs_f64();
+            // Free the old lists first: only one set is alive at a time.
+            self.neighbours = Neighbours::default();
             self.neighbours = self.tree.neighbours(&self.space, &s.pos, &d.search_radius);
             let t2 = Instant::now();
             self.timings.neighbours += (t2 - t1).as_secs_f64();

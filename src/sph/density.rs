@@ -28,9 +28,6 @@ pub struct Smoothing {
 const MAX_ITER: usize = 60;
 const TOLERANCE: f64 = 1e-6;
 
-/// h, ρ̄, w̄, c, ∇·v and |∇×v| of one particle.
-type Solved = (f64, f64, f64, f64, f64, f64);
-
 /// Result of the pass for the particles whose support outgrew their
 /// neighbour-list radius: they need longer lists.
 #[derive(Debug)]
@@ -50,53 +47,60 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
     // SSPH's weights are the masses: the weighted sums are the mass sums.
     let masses = w == mass;
-    let results: Vec<Result<Solved, (bool, Failure)>> = (0..s.len())
+    let outputs = (
+        &mut s.h,
+        &mut d.rho_sum,
+        &mut d.weight_sum,
+        &mut d.grad_h,
+        &mut d.div_v,
+        &mut d.curl_v,
+    );
+    // Results go straight into the arrays; only problems are collected.
+    let problems: Vec<(bool, Failure)> = outputs
         .into_par_iter()
-        .map_init(Local::<D>::default, |local, i| {
-            local.gather(space, pos, i, nb.of(i), radius[i]);
-            let (h, rho, drho) = solve_h::<D, K>(s.h[i], mass[i], local, mass, radius[i], set, i)?;
-            let (sum, dsum) = if masses {
-                (rho, drho)
-            } else {
-                mass_sums::<D, K>(h, w[i], local, w)
-            };
-            let scale = h / (D as f64 * rho);
-            let omega = 1.0 + scale * drho;
-            let c = scale * dsum / omega;
-            if !(omega.is_finite() && omega > 0.0 && c.is_finite()) {
-                return Err((
-                    false,
-                    Failure {
-                        index: i,
-                        quantity: "grad-h factor",
-                        value: omega,
-                        reason: "the smoothing-length correction is not positive",
-                    },
-                ));
-            }
-            let (div, curl) = div_curl::<D, K>(i, h, omega, rho, local, vel, mass);
-            Ok((h, rho, sum, c, div, curl))
-        })
+        .enumerate()
+        .map_init(
+            Local::<D>::default,
+            |local, (i, (h_out, rho_out, sum_out, c_out, div_out, curl_out))| {
+                local.gather(space, pos, i, nb.of(i), radius[i]);
+                let (h, rho, drho) = match solve_h::<D, K>(*h_out, mass[i], local, mass, radius[i], set, i) {
+                    Ok(v) => v,
+                    Err(e) => return Some(e),
+                };
+                let (sum, dsum) = if masses {
+                    (rho, drho)
+                } else {
+                    mass_sums::<D, K>(h, w[i], local, w)
+                };
+                let scale = h / (D as f64 * rho);
+                let omega = 1.0 + scale * drho;
+                let c = scale * dsum / omega;
+                if !(omega.is_finite() && omega > 0.0 && c.is_finite()) {
+                    let reason = "the smoothing-length correction is not positive";
+                    return Some((
+                        false,
+                        Failure {
+                            index: i,
+                            quantity: "grad-h factor",
+                            value: omega,
+                            reason,
+                        },
+                    ));
+                }
+                let (div, curl) = div_curl::<D, K>(i, h, omega, rho, local, vel, mass);
+                (*h_out, *rho_out, *sum_out, *c_out, *div_out, *curl_out) = (h, rho, sum, c, div, curl);
+                None
+            },
+        )
+        .flatten()
         .collect();
-    let mut overflow = Vec::new();
-    for (i, r) in results.into_iter().enumerate() {
-        match r {
-            Ok((h, rho, sum, c, div, curl)) => {
-                s.h[i] = h;
-                d.rho_sum[i] = rho;
-                d.weight_sum[i] = sum;
-                d.grad_h[i] = c;
-                d.div_v[i] = div;
-                d.curl_v[i] = curl;
-            }
-            Err((true, _)) => overflow.push(i),
-            Err((false, failure)) => return Err(failure),
-        }
+    if let Some((_, failure)) = problems.iter().find(|(overflow, _)| !overflow) {
+        return Err(failure.clone());
     }
-    if overflow.is_empty() {
+    if problems.is_empty() {
         Ok(Ok(()))
     } else {
-        Ok(Err(Overflow(overflow)))
+        Ok(Err(Overflow(problems.into_iter().map(|(_, f)| f.index).collect())))
     }
 }
 

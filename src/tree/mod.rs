@@ -39,28 +39,33 @@ pub struct Tree<const D: usize> {
     groups: Vec<u32>,
 }
 
-/// Neighbour lists in compressed rows: the neighbours of particle `i` are
-/// `list[offsets[i]..offsets[i + 1]]`, in increasing index (Morton) order,
-/// without `i` itself.
+/// One walk group's rows: per-particle spans into its list, and the list.
+type GroupLists = (Vec<(u32, u32)>, Vec<u32>);
+
+/// Neighbour lists, stored as the walk groups produced them (no copy into
+/// one array, which would double the peak memory): the neighbours of
+/// particle `i` are `lists[group][span[i].0..span[i].1]`, in increasing
+/// index (Morton) order, without `i` itself.
 #[derive(Clone, Debug, Default)]
 pub struct Neighbours {
-    pub offsets: Vec<u32>,
-    pub list: Vec<u32>,
+    /// First particle of each group, ascending.
+    group_first: Vec<u32>,
+    lists: Vec<Vec<u32>>,
+    span: Vec<(u32, u32)>,
 }
 
 impl Neighbours {
     #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.list[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+        let g = self.group_first.partition_point(|&f| f as usize <= i) - 1;
+        let (a, b) = self.span[i];
+        &self.lists[g][a as usize..b as usize]
     }
 
+    /// Mean list length.
     pub fn mean(&self) -> f64 {
-        let n = self.offsets.len().saturating_sub(1);
-        if n == 0 {
-            0.0
-        } else {
-            self.list.len() as f64 / n as f64
-        }
+        let total: usize = self.lists.iter().map(Vec::len).sum();
+        total as f64 / self.span.len().max(1) as f64
     }
 }
 
@@ -247,16 +252,15 @@ impl<const D: usize> Tree<D> {
     /// All pairs with r_ij < max(R_i, R_j) (`radius` = R, as given to the
     /// last `refresh`), one compressed row per particle.
     pub fn neighbours(&self, space: &Space<D>, pos: &[[f64; D]], radius: &[f64]) -> Neighbours {
-        let n = pos.len();
         let fast = self.images_are_uniform(space);
-        let rows: Vec<(Vec<u32>, Vec<u32>)> = self
+        let rows: Vec<GroupLists> = self
             .groups
             .par_iter()
             .map_init(Vec::new, |candidates: &mut Vec<(u32, [f64; D])>, &l| {
                 let leaf = &self.nodes[l as usize];
                 candidates.clear();
                 self.candidate_leaves(space, leaf, candidates);
-                let mut counts = Vec::with_capacity((leaf.end - leaf.start) as usize);
+                let mut spans = Vec::with_capacity((leaf.end - leaf.start) as usize);
                 let mut list = Vec::new();
                 for i in leaf.start as usize..leaf.end as usize {
                     let before = list.len();
@@ -287,23 +291,20 @@ impl<const D: usize> Tree<D> {
                             }
                         }
                     }
-                    counts.push((list.len() - before) as u32);
+                    spans.push((before as u32, list.len() as u32));
                 }
-                (counts, list)
+                list.shrink_to_fit();
+                (spans, list)
             })
             .collect();
-        let total: usize = rows.iter().map(|(_, l)| l.len()).sum();
         let mut out = Neighbours {
-            offsets: Vec::with_capacity(n + 1),
-            list: Vec::with_capacity(total),
+            group_first: self.groups.iter().map(|&g| self.nodes[g as usize].start).collect(),
+            lists: Vec::with_capacity(rows.len()),
+            span: Vec::with_capacity(pos.len()),
         };
-        out.offsets.push(0);
-        for (counts, list) in rows {
-            for c in counts {
-                let last = *out.offsets.last().expect("starts with 0");
-                out.offsets.push(last + c);
-            }
-            out.list.extend_from_slice(&list);
+        for (spans, list) in rows {
+            out.span.extend_from_slice(&spans);
+            out.lists.push(list);
         }
         out
     }
