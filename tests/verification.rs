@@ -7,7 +7,7 @@ mod common;
 
 use common::{column, f64s, run, snapshot};
 use ejecta::analysis::{self, Rect, RiemannState};
-use ejecta::eos::{planar_hugoniot, Eos, Tension, Tillotson};
+use ejecta::eos::{planar_hugoniot, Eos, Tension};
 
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
 
@@ -105,20 +105,11 @@ fn square_2d_disph_keeps_pressure_uniform_and_the_square_square() {
 
 #[test]
 fn hugoniot_al_1d_plateau_and_shock_speed() {
-    let al = Eos::Tillotson(Tillotson {
-        rho0: 2700.0,
-        big_a: 75.2e9,
-        big_b: 65.0e9,
-        a: 0.5,
-        b: 1.63,
-        alpha: 5.0,
-        beta: 5.0,
-        e0: 5.0e6,
-        e_iv: 3.0e6,
-        e_cv: 13.9e6,
-        tension: Tension::Allow,
-        cs_min: 0.0,
-    });
+    let al = Eos::Tillotson(
+        ejecta::materials::preset("aluminium")
+            .expect("in the library")
+            .tillotson(Tension::Allow, 0.0),
+    );
     let h = planar_hugoniot(&al, 2700.0, 2500.0).expect("the Hugoniot exists");
     assert!((h.pressure / 59.9e9 - 1.0).abs() < 0.005);
     for s in SCHEMES {

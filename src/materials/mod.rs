@@ -1,6 +1,7 @@
 //! The material library: Tillotson parameter sets from the literature, kept
 //! in `library.ron` and compiled into the binary. Each entry records its source.
 
+use crate::eos::{Tension, Tillotson};
 use serde::Deserialize;
 use std::sync::OnceLock;
 
@@ -19,6 +20,27 @@ pub struct Preset {
     pub e0: f64,
     pub e_iv: f64,
     pub e_cv: f64,
+}
+
+impl Preset {
+    /// The Tillotson EOS of this preset with a tension treatment and
+    /// sound-speed floor.
+    pub fn tillotson(&self, tension: Tension, cs_min: f64) -> Tillotson {
+        Tillotson {
+            rho0: self.rho0,
+            big_a: self.big_a,
+            big_b: self.big_b,
+            a: self.a,
+            b: self.b,
+            alpha: self.alpha,
+            beta: self.beta,
+            e0: self.e0,
+            e_iv: self.e_iv,
+            e_cv: self.e_cv,
+            tension,
+            cs_min,
+        }
+    }
 }
 
 const LIBRARY: &str = include_str!("library.ron");

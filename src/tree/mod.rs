@@ -69,9 +69,8 @@ impl Neighbours {
     }
 }
 
-/// The permutation that sorts positions along the Morton curve (ties broken
-/// by id, so the order is unique), with the bounding box used for the keys.
-pub fn morton_order<const D: usize>(pos: &[[f64; D]], ids: &[u64]) -> Vec<u32> {
+/// Origin and inverse cell size of the Morton grid over the bounding box.
+fn key_frame<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], f64) {
     let mut lo = [f64::INFINITY; D];
     let mut hi = [f64::NEG_INFINITY; D];
     for x in pos {
@@ -82,7 +81,13 @@ pub fn morton_order<const D: usize>(pos: &[[f64; D]], ids: &[u64]) -> Vec<u32> {
     }
     let extent = (0..D).map(|a| hi[a] - lo[a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     let cells = (1u64 << morton::bits_per_axis(D)) as f64;
-    let inv_cell = cells / (extent * (1.0 + 1e-12));
+    (lo, cells / (extent * (1.0 + 1e-12)))
+}
+
+/// The permutation that sorts positions along the Morton curve (ties broken
+/// by id, so the order is unique), with the bounding box used for the keys.
+pub fn morton_order<const D: usize>(pos: &[[f64; D]], ids: &[u64]) -> Vec<u32> {
+    let (lo, inv_cell) = key_frame(pos);
     let mut keyed: Vec<(u64, u64, u32)> = pos
         .par_iter()
         .zip(ids.par_iter())
@@ -107,17 +112,7 @@ impl<const D: usize> Tree<D> {
         }
         // Recompute keys over the current bounding box; ranges of equal key
         // prefix are contiguous because the array is sorted by them.
-        let mut lo = [f64::INFINITY; D];
-        let mut hi = [f64::NEG_INFINITY; D];
-        for x in pos {
-            for a in 0..D {
-                lo[a] = lo[a].min(x[a]);
-                hi[a] = hi[a].max(x[a]);
-            }
-        }
-        let extent = (0..D).map(|a| hi[a] - lo[a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
-        let cells = (1u64 << morton::bits_per_axis(D)) as f64;
-        let inv_cell = cells / (extent * (1.0 + 1e-12));
+        let (lo, inv_cell) = key_frame(pos);
         let keys: Vec<u64> = pos.par_iter().map(|x| morton::key(x, &lo, inv_cell)).collect();
         let sorted = keys.windows(2).all(|w| w[0] <= w[1]);
         tree.nodes.push(Node::new(0, n as u32));

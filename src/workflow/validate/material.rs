@@ -128,22 +128,12 @@ fn preset(
         });
         return None;
     };
-    let base = Tillotson {
-        rho0: p.rho0,
-        big_a: p.big_a,
-        big_b: p.big_b,
-        a: p.a,
-        b: p.b,
-        alpha: p.alpha,
-        beta: p.beta,
-        e0: p.e0,
-        e_iv: p.e_iv,
-        e_cv: p.e_cv,
-        tension: Tension::Cut {
+    let base = p.tillotson(
+        Tension::Cut {
             eta_cut: TILLOTSON_ETA_CUT,
         },
-        cs_min: TILLOTSON_CS_FLOOR * (p.big_a / p.rho0).sqrt(),
-    };
+        TILLOTSON_CS_FLOOR * (p.big_a / p.rho0).sqrt(),
+    );
     let empty = Block {
         entries: Vec::new(),
         span,

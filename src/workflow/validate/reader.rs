@@ -4,7 +4,7 @@
 //! language is one call here.
 
 use crate::config::Profile;
-use crate::workflow::ast::{Block, Entry, Value, ValueKind};
+use crate::workflow::ast::{Block, Entry, UnitExpr, Value, ValueKind};
 use crate::workflow::diagnostics::{did_you_mean, Diagnostic, Diagnostics};
 use crate::workflow::expr::Expr;
 use crate::workflow::source::Span;
@@ -123,23 +123,7 @@ fn number_with_dim(v: &Value, dim: Dim, key: &str, diags: &mut Diagnostics) -> O
         );
         return None;
     };
-    let (factor, found) = unit.as_ref().map_or((1.0, dim), |u| (u.unit.factor, u.unit.dim));
-    if found != dim {
-        let u = unit.as_ref().expect("only units can mismatch");
-        diags.push(
-            Diagnostic::error(
-                u.span,
-                format!(
-                    "`{key}` expects {}, found {} (`{}`)",
-                    dim.describe_short(),
-                    found.describe_short(),
-                    u.text
-                ),
-            )
-            .with_hint(dim_hint(dim)),
-        );
-        return None;
-    }
+    let factor = unit_factor(unit.as_ref(), dim, key, diags)?;
     let x = value * factor;
     if !x.is_finite() {
         diags.push(Diagnostic::error(
@@ -149,6 +133,22 @@ fn number_with_dim(v: &Value, dim: Dim, key: &str, diags: &mut Diagnostics) -> O
         return None;
     }
     Some(x)
+}
+
+/// The SI factor of an optional unit, reporting a dimension mismatch.
+fn unit_factor(unit: Option<&UnitExpr>, dim: Dim, key: &str, diags: &mut Diagnostics) -> Option<f64> {
+    let Some(u) = unit else { return Some(1.0) };
+    if u.unit.dim != dim {
+        let msg = format!(
+            "`{key}` expects {}, found {} (`{}`)",
+            dim.describe_short(),
+            u.unit.dim.describe_short(),
+            u.text
+        );
+        diags.push(Diagnostic::error(u.span, msg).with_hint(dim_hint(dim)));
+        return None;
+    }
+    Some(u.unit.factor)
 }
 
 fn dim_hint(dim: Dim) -> String {
@@ -235,23 +235,7 @@ pub fn vector_value(v: &Value, key: &str, dim: Dim, n: usize, diags: &mut Diagno
                 );
                 return None;
             }
-            let (factor, found) = unit.as_ref().map_or((1.0, dim), |u| (u.unit.factor, u.unit.dim));
-            if found != dim {
-                let u = unit.as_ref().expect("only units can mismatch");
-                diags.push(
-                    Diagnostic::error(
-                        u.span,
-                        format!(
-                            "`{key}` expects {}, found {} (`{}`)",
-                            dim.describe_short(),
-                            found.describe_short(),
-                            u.text
-                        ),
-                    )
-                    .with_hint(dim_hint(dim)),
-                );
-                return None;
-            }
+            let factor = unit_factor(unit.as_ref(), dim, key, diags)?;
             let mut out = Vec::with_capacity(n);
             let mut ok = true;
             for item in items {
