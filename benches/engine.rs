@@ -1,6 +1,7 @@
 //! Micro-benchmarks of the engine's parts on the benchmark workflow's
 //! initial state (workflows/bench/shocktube_3d.ej, 24 576 particles):
-//! tree build, neighbour search, the density pass and the force pass.
+//! tree build, neighbour search, the density pass and the force pass; and
+//! parsing plus validating the largest shipped workflow.
 //! `cargo bench`; scripts/bench.sh measures whole runs.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -52,6 +53,14 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
     (s, d, space, eos, smoothing)
 }
 
+fn workflow(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("workflows/verification/kh_2d.ej");
+    let bytes = std::fs::read(&path).expect("the workflow exists");
+    c.bench_function("parse and validate kh_2d.ej", |b| {
+        b.iter(|| ejecta::workflow::load_bytes("kh_2d.ej", &bytes, &[]).expect("valid"))
+    });
+}
+
 fn engine(c: &mut Criterion) {
     let (mut s, mut d, space, eos, smoothing) = setup();
     c.bench_function("tree build (24576 particles)", |b| b.iter(|| Tree::build(&s.pos)));
@@ -87,6 +96,6 @@ fn engine(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(10);
-    targets = engine
+    targets = workflow, engine
 }
 criterion_main!(benches);
