@@ -203,3 +203,35 @@ fn h5py_and_yt_read_engine_snapshots_in_1d_2d_3d() {
         assert!(o.status.success(), "{workflow}: {}", text(&o));
     }
 }
+
+#[test]
+fn a_run_never_overwrites_another_runs_snapshots() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out_s = out.to_str().unwrap();
+    let args = [
+        "run",
+        "-q",
+        "workflows/verification/sod_1d.ej",
+        "--output",
+        out_s,
+        "--set",
+        "run.end_time=0.01",
+        "--set",
+        "output.every=0.01",
+    ];
+    assert_eq!(ejecta(&args).status.code(), Some(0));
+    let before = std::fs::read(out.join("snapshot_0001.h5")).unwrap();
+    // The same run again rewrites identical files.
+    assert_eq!(ejecta(&args).status.code(), Some(0));
+    assert_eq!(std::fs::read(out.join("snapshot_0001.h5")).unwrap().len(), before.len());
+    // A different run is refused, naming the directory, and touches nothing.
+    let mut other = args.to_vec();
+    other.extend(["--set", "simulation.scheme=ssph"]);
+    let o = ejecta(&other);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains(out_s) && text(&o).contains("--force"), "{}", text(&o));
+    assert_eq!(std::fs::read(out.join("snapshot_0001.h5")).unwrap(), before);
+    other.push("--force");
+    assert_eq!(ejecta(&other).status.code(), Some(0));
+}

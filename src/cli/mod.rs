@@ -71,6 +71,9 @@ enum Command {
         /// Print cost figures (timings per step, rates, memory) as `key value` lines.
         #[arg(long)]
         stats: bool,
+        /// Replace snapshots that a different run left in the output directory.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -117,6 +120,7 @@ fn dispatch(command: Command) -> u8 {
             output,
             threads,
             stats,
+            force,
         } => {
             let w = match load(&workflow) {
                 Ok(w) => w,
@@ -126,7 +130,7 @@ fn dispatch(command: Command) -> u8 {
                 eprintln!("error: --threads must be at least 1");
                 return exit::USAGE;
             }
-            let options = crate::run::RunOptions { output, threads };
+            let options = crate::run::RunOptions { output, threads, force };
             match crate::run::run(&w, &options) {
                 Ok(summary) => {
                     out(&format!(
@@ -144,6 +148,10 @@ fn dispatch(command: Command) -> u8 {
                         out(&summary.stats());
                     }
                     exit::SUCCESS
+                }
+                Err(e @ crate::run::RunError::OutputInUse(_)) => {
+                    eprintln!("error: {e}");
+                    exit::INVALID_INPUT
                 }
                 Err(e) => {
                     tracing::error!("{e}");

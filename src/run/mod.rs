@@ -26,6 +26,8 @@ pub struct RunOptions {
     /// Snapshot directory; default from the workflow.
     pub output: Option<PathBuf>,
     pub threads: Option<usize>,
+    /// Replace snapshots of a different run in the output directory.
+    pub force: bool,
 }
 
 /// What a finished run reports.
@@ -56,6 +58,8 @@ impl RunSummary {
 pub enum RunError {
     /// The initial conditions cannot be built.
     Setup(String),
+    /// The output directory holds another run's snapshots.
+    OutputInUse(String),
     /// A numerical failure, with the particle, quantity, step and time.
     Numerical(String),
     Io(IoError),
@@ -65,6 +69,7 @@ impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RunError::Setup(m) => write!(f, "cannot set up the run: {m}"),
+            RunError::OutputInUse(m) => f.write_str(m),
             RunError::Numerical(m) => write!(f, "numerical failure: {m}"),
             RunError::Io(e) => write!(f, "{e}"),
         }
@@ -82,6 +87,13 @@ impl From<IoError> for RunError {
 /// Runs a workflow to its end time.
 pub fn run(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, RunError> {
     let threads = options.threads.unwrap_or(0);
+    let dir = options
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(workflow.config.output_dir()));
+    if !options.force {
+        check_output_dir(&dir, &workflow.config)?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -352,4 +364,26 @@ impl RunSummary {
         }
         lines.join("\n") + "\n"
     }
+}
+
+/// Refuses to overwrite snapshots that another configuration wrote: a rerun
+/// of the same workflow rewrites identical files, anything else would
+/// destroy results.
+fn check_output_dir(dir: &std::path::Path, config: &Config) -> Result<(), RunError> {
+    let first = output::snapshot_path(dir, 0);
+    if !first.exists() {
+        return Ok(());
+    }
+    let same = crate::io::read_snapshot(&first)
+        .ok()
+        .and_then(|s| Config::from_ron(&s.resolved_config).ok())
+        .is_some_and(|c| c == *config);
+    if same {
+        return Ok(());
+    }
+    Err(RunError::OutputInUse(format!(
+        "{} holds snapshots of a different run (another workflow, or other settings); \
+         choose another directory with --output, or pass --force to replace them",
+        dir.display()
+    )))
 }
