@@ -116,25 +116,10 @@ pub fn planar_hugoniot(eos: &impl EquationOfState, rho0: f64, u_p: f64) -> Optio
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eos::{IdealGas, Murnaghan, Tension, Tillotson};
+    use crate::eos::{IdealGas, Murnaghan};
     use approx::assert_relative_eq;
 
-    fn aluminium() -> Tillotson {
-        Tillotson {
-            rho0: 2700.0,
-            big_a: 75.2e9,
-            big_b: 65.0e9,
-            a: 0.5,
-            b: 1.63,
-            alpha: 5.0,
-            beta: 5.0,
-            e0: 5.0e6,
-            e_iv: 3.0e6,
-            e_cv: 13.9e6,
-            tension: Tension::Allow,
-            cs_min: 0.0,
-        }
-    }
+    use crate::eos::test_util::aluminium;
 
     /// Checks the three jump conditions and the EOS closure on a solved state.
     fn assert_jump_conditions(eos: &impl EquationOfState, rho0: f64, u_p: f64, s: &HugoniotState) {

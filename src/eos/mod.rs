@@ -225,6 +225,27 @@ pub(crate) fn valid_input(rho: f64, p: f64) -> bool {
 
 #[cfg(test)]
 pub(crate) mod test_util {
+    use super::{Tension, Tillotson};
+
+    /// Aluminium, Melosh (1989) via miluphcuda `aluminum.till.cfg`, with
+    /// tension kept and no sound-speed floor.
+    pub fn aluminium() -> Tillotson {
+        Tillotson {
+            rho0: 2700.0,
+            big_a: 75.2e9,
+            big_b: 65.0e9,
+            a: 0.5,
+            b: 1.63,
+            alpha: 5.0,
+            beta: 5.0,
+            e0: 5.0e6,
+            e_iv: 3.0e6,
+            e_cv: 13.9e6,
+            tension: Tension::Allow,
+            cs_min: 0.0,
+        }
+    }
+
     use super::EquationOfState;
 
     /// Thermodynamic c² = (∂P/∂ρ)_u + (P/ρ²)(∂P/∂u)_ρ by central differences.
@@ -248,21 +269,7 @@ mod tests {
     fn all_kinds() -> Vec<Eos> {
         vec![
             IdealGas { gamma: 1.4 }.into(),
-            Tillotson {
-                rho0: 2700.0,
-                big_a: 75.2e9,
-                big_b: 65.0e9,
-                a: 0.5,
-                b: 1.63,
-                alpha: 5.0,
-                beta: 5.0,
-                e0: 5.0e6,
-                e_iv: 3.0e6,
-                e_cv: 13.9e6,
-                tension: Tension::Allow,
-                cs_min: 0.0,
-            }
-            .into(),
+            test_util::aluminium().into(),
             StiffenedGas {
                 gamma: 4.4,
                 p_inf: 6.0e8,

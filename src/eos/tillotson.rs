@@ -334,23 +334,7 @@ mod tests {
     use crate::eos::test_util::{c2_finite_difference, rel_diff};
     use approx::assert_relative_eq;
 
-    /// Aluminium, Melosh (1989) via miluphcuda `aluminum.till.cfg`.
-    fn aluminium() -> Tillotson {
-        Tillotson {
-            rho0: 2700.0,
-            big_a: 75.2e9,
-            big_b: 65.0e9,
-            a: 0.5,
-            b: 1.63,
-            alpha: 5.0,
-            beta: 5.0,
-            e0: 5.0e6,
-            e_iv: 3.0e6,
-            e_cv: 13.9e6,
-            tension: Tension::Allow,
-            cs_min: 0.0,
-        }
-    }
+    use crate::eos::test_util::aluminium;
 
     /// Water, Melosh (1989) via SWIFT `set_Til_water`; α = 10 on ν², β = 5 on ν.
     fn water() -> Tillotson {
