@@ -52,7 +52,6 @@ pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
     pub timings: Timings,
     pub clamps: Clamps,
     tree: Tree<D>,
-    neighbours: Neighbours,
     moved_since_sort: f64,
     kernel: PhantomData<K>,
 }
@@ -78,7 +77,6 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             timings: Timings::default(),
             clamps: Clamps::default(),
             tree: Tree::default(),
-            neighbours: Neighbours::default(),
             moved_since_sort: f64::INFINITY,
             kernel: PhantomData,
         };
@@ -90,22 +88,10 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     }
 
     /// Mean number of neighbours inside each particle's own support H_i,
-    /// itself included: the neighbour number of the density sums.
+    /// itself included, at the last force evaluation.
     pub fn mean_gather_neighbours(&self) -> f64 {
-        let s = &self.state;
-        let count = |i: usize| {
-            let hs = K::support(s.h[i]);
-            1.0 + self
-                .neighbours
-                .of(i)
-                .iter()
-                .filter(|&&j| {
-                    let d = self.space.separation(&s.pos[i], &s.pos[j as usize]);
-                    tree::space::dot(&d, &d) < hs * hs
-                })
-                .count() as f64
-        };
-        crate::parallel::deterministic_sum(s.len(), count) / s.len().max(1) as f64
+        let count = &self.derived.neighbour_count;
+        crate::parallel::deterministic_sum(count.len(), |i| f64::from(count[i])) / count.len().max(1) as f64
     }
 
     fn sort_if_needed(&mut self) {
@@ -130,17 +116,19 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             *r = SKIN * K::support(h);
         }
         self.scheme.weights(s, d, &self.eos);
+        // The lists of this evaluation; the old ones are freed before a new
+        // search so that only one set is alive at a time.
+        let mut nb = Neighbours::default();
         for attempt in 0.. {
             let t = Instant::now();
             self.tree.refresh(&s.pos, &d.search_radius);
             let t1 = Instant::now();
             self.timings.tree += (t1 - t).as_secs_f64();
-            // Free the old lists first: only one set is alive at a time.
-            self.neighbours = Neighbours::default();
-            self.neighbours = self.tree.neighbours(&self.space, &s.pos, &d.search_radius);
+            drop(std::mem::take(&mut nb));
+            nb = self.tree.neighbours(&self.space, &s.pos, &d.search_radius);
             let t2 = Instant::now();
             self.timings.neighbours += (t2 - t1).as_secs_f64();
-            let outcome = density::pass::<D, K>(&self.space, &self.neighbours, s, d, self.settings.smoothing)?;
+            let outcome = density::pass::<D, K>(&self.space, &nb, s, d, self.settings.smoothing)?;
             self.timings.density += t2.elapsed().as_secs_f64();
             match outcome {
                 Ok(()) => break,
@@ -170,7 +158,10 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         (&mut d.av_limiter, &d.div_v, &d.curl_v, &d.sound_speed, &s.h)
             .into_par_iter()
             .for_each(|(l, div, curl, c, h)| *l = av.limiter(*div, *curl, *c, *h));
-        force::pass::<D, K>(&self.space, &self.neighbours, s, d, av, self.scheme.evolves_density());
+        force::pass::<D, K>(&self.space, &nb, s, d, av, self.scheme.evolves_density());
+        // Lists are rebuilt at every evaluation: free them now, so they are
+        // not held through the kick, the drift and snapshot writing.
+        drop(nb);
         if let Some(g) = self.settings.gravity {
             s.acc.par_iter_mut().for_each(|a| {
                 for k in 0..D {

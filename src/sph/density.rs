@@ -54,6 +54,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         &mut d.grad_h,
         &mut d.div_v,
         &mut d.curl_v,
+        &mut d.neighbour_count,
     );
     // Results go straight into the arrays; only problems are collected.
     let problems: Vec<(bool, Failure)> = outputs
@@ -61,7 +62,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         .enumerate()
         .map_init(
             Local::<D>::default,
-            |local, (i, (h_out, rho_out, sum_out, c_out, div_out, curl_out))| {
+            |local, (i, (h_out, rho_out, sum_out, c_out, div_out, curl_out, count_out))| {
                 local.gather(space, pos, i, nb.of(i), radius[i]);
                 let (h, rho, drho) = match solve_h::<D, K>(*h_out, mass[i], local, mass, radius[i], set, i) {
                     Ok(v) => v,
@@ -89,6 +90,8 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                 }
                 let (div, curl) = div_curl::<D, K>(i, h, omega, rho, local, vel, mass);
                 (*h_out, *rho_out, *sum_out, *c_out, *div_out, *curl_out) = (h, rho, sum, c, div, curl);
+                let support = K::support(h);
+                *count_out = 1 + local.r.iter().filter(|&&r| r < support).count() as u32;
                 None
             },
         )

@@ -51,6 +51,8 @@ pub struct Derived<const D: usize> {
     pub v_signal: Vec<f64>,
     /// Neighbour search radius used for the current lists.
     pub search_radius: Vec<f64>,
+    /// Neighbours inside the support H_i, the particle itself included.
+    pub neighbour_count: Vec<u32>,
 }
 
 impl<const D: usize> State<D> {
@@ -87,6 +89,7 @@ impl<const D: usize> State<D> {
 impl<const D: usize> Derived<D> {
     pub fn resize(&mut self, n: usize) {
         self.vel.resize(n, [0.0; D]);
+        self.neighbour_count.resize(n, 0);
         for v in [
             &mut self.u,
             &mut self.rho,
