@@ -171,13 +171,6 @@ impl Profile {
             Profile::Expr(e) => e.eval(x),
         }
     }
-
-    pub fn uniform(&self) -> Option<f64> {
-        match self {
-            Profile::Uniform(v) => Some(*v),
-            Profile::Expr(_) => None,
-        }
-    }
 }
 
 impl std::fmt::Display for Profile {

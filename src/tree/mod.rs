@@ -61,12 +61,6 @@ impl Neighbours {
         let (a, b) = self.span[i];
         &self.lists[g][a as usize..b as usize]
     }
-
-    /// Mean list length.
-    pub fn mean(&self) -> f64 {
-        let total: usize = self.lists.iter().map(Vec::len).sum();
-        total as f64 / self.span.len().max(1) as f64
-    }
 }
 
 /// Origin and inverse cell size of the Morton grid over the bounding box.

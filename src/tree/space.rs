@@ -16,10 +16,6 @@ impl<const D: usize> Space<D> {
         }
     }
 
-    pub fn is_periodic(&self, axis: usize) -> bool {
-        self.period[axis] > 0.0
-    }
-
     /// Separation x_i − x_j, by minimum image along periodic axes.
     #[inline(always)]
     pub fn separation(&self, xi: &[f64; D], xj: &[f64; D]) -> [f64; D] {

@@ -23,16 +23,6 @@ impl Diagnostic {
         }
     }
 
-    /// An error that belongs to the whole input rather than one place in it.
-    pub fn global(message: impl Into<String>) -> Self {
-        Diagnostic {
-            message: message.into(),
-            span: None,
-            notes: Vec::new(),
-            hint: None,
-        }
-    }
-
     pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
         self.hint = Some(hint.into());
         self

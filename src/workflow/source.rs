@@ -102,10 +102,6 @@ impl SourceMap {
     pub fn get(&self, id: SourceId) -> &Source {
         &self.sources[id.0 as usize]
     }
-
-    pub fn slice(&self, span: Span) -> &str {
-        &self.get(span.source).text[span.start as usize..span.end as usize]
-    }
 }
 
 impl fmt::Display for SourceId {
