@@ -6,6 +6,13 @@ mod common;
 use common::{ejecta, f64s, run, snapshot, snapshots, text};
 use ejecta::io::OwnedColumn;
 
+/// The 3D benchmark workflow at an eighth of its particles (3 072), for
+/// tests that need a 3D run but not its size.
+const SMALL_3D: [&str; 2] = [
+    "body.left.lattice.spacing=1/64",
+    "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
+];
+
 fn assert_bitwise_equal(a: &std::path::Path, b: &std::path::Path) {
     let n = snapshots(a);
     assert!(n >= 2);
@@ -43,8 +50,8 @@ fn snapshots_are_bitwise_identical_for_any_thread_count() {
             &[
                 "run.end_time=0.01",
                 "output.every=0.005",
-                "body.left.lattice.spacing=1/64",
-                "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
+                SMALL_3D[0],
+                SMALL_3D[1],
                 "simulation.kernel.neighbours=60",
             ],
         ),
@@ -104,12 +111,7 @@ fn snapshots_hold_the_gadget_fields_in_id_order() {
         (
             "workflows/bench/shocktube_3d.ej",
             3,
-            vec![
-                "run.end_time=0.005",
-                "output.every=0.005",
-                "body.left.lattice.spacing=1/64",
-                "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
-            ],
+            vec!["run.end_time=0.005", "output.every=0.005", SMALL_3D[0], SMALL_3D[1]],
         ),
     ] {
         let (_t, dir) = run(workflow, &sets, &[]);
@@ -166,12 +168,7 @@ fn h5py_and_yt_read_engine_snapshots_in_1d_2d_3d() {
         ),
         (
             "workflows/bench/shocktube_3d.ej",
-            vec![
-                "run.end_time=0.005",
-                "output.every=0.005",
-                "body.left.lattice.spacing=1/64",
-                "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
-            ],
+            vec!["run.end_time=0.005", "output.every=0.005", SMALL_3D[0], SMALL_3D[1]],
         ),
     ] {
         let (_t, dir) = run(workflow, &sets, &[]);
