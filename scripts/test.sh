@@ -24,12 +24,12 @@ export EJECTA_REQUIRE_PYTHON=1
 echo "== tests"
 # The `ci` profile optimises (the suite runs whole simulations) and keeps
 # debug assertions and overflow checks.
-cargo nextest run --locked --no-fail-fast --cargo-profile ci
+cargo nextest run --locked --no-fail-fast --failure-output immediate-final --cargo-profile ci
 
 if ls tests/mpi_*.rs >/dev/null 2>&1; then
   echo "== MPI tests"
   if cargo build --locked --release --features mpio; then
-    cargo nextest run --locked --no-fail-fast --cargo-profile ci --features mpio -E 'binary_id(/mpi_/)'
+    cargo nextest run --locked --no-fail-fast --failure-output immediate-final --cargo-profile ci --features mpio -E 'binary_id(/mpi_/)'
   else
     echo "the mpi feature does not build here: MPI tests not run" >&2
     exit 1

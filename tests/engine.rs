@@ -31,6 +31,9 @@ fn assert_bitwise_equal(a: &std::path::Path, b: &std::path::Path) {
                 (x, y) => assert_eq!(x, y, "snapshot {k}: {} differs", fa.name),
             }
         }
+        // Same data, same bytes: snapshots carry no timestamps.
+        let file = |dir: &std::path::Path| std::fs::read(dir.join(format!("snapshot_{k:04}.h5"))).unwrap();
+        assert!(file(a) == file(b), "snapshot {k}: same data, different bytes");
     }
 }
 
@@ -217,18 +220,27 @@ fn a_run_never_overwrites_another_runs_snapshots() {
         "--set",
         "output.every=0.01",
     ];
-    assert_eq!(ejecta(&args).status.code(), Some(0));
+    let o = ejecta(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let before = std::fs::read(out.join("snapshot_0001.h5")).unwrap();
     // The same run again rewrites identical files.
-    assert_eq!(ejecta(&args).status.code(), Some(0));
-    assert_eq!(std::fs::read(out.join("snapshot_0001.h5")).unwrap().len(), before.len());
+    let o = ejecta(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(
+        std::fs::read(out.join("snapshot_0001.h5")).unwrap() == before,
+        "a rerun changed the bytes"
+    );
     // A different run is refused, naming the directory, and touches nothing.
     let mut other = args.to_vec();
     other.extend(["--set", "simulation.scheme=ssph"]);
     let o = ejecta(&other);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains(out_s) && text(&o).contains("--force"), "{}", text(&o));
-    assert_eq!(std::fs::read(out.join("snapshot_0001.h5")).unwrap(), before);
+    assert!(
+        std::fs::read(out.join("snapshot_0001.h5")).unwrap() == before,
+        "a refused run touched the snapshots"
+    );
     other.push("--force");
-    assert_eq!(ejecta(&other).status.code(), Some(0));
+    let o = ejecta(&other);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
 }

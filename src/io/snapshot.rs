@@ -250,13 +250,15 @@ fn validate(header: &SnapshotHeader, fields: &[Field]) -> Result<(), String> {
 }
 
 /// A group that keeps its links and attributes in creation order, so
-/// fields and materials read back (and list in h5py/h5dump) in write order.
+/// fields and materials read back (and list in h5py/h5dump) in write order,
+/// and records no modification times, so that a rerun writes the same bytes.
 fn ordered_group(parent: &Group, name: &str) -> hdf5::Result<Group> {
     parent
         .create_group_builder()
         .with_gcpl(|p| {
             p.link_creation_order(LinkCreationOrder::Indexed)
                 .attr_creation_order(AttrCreationOrder::Indexed)
+                .obj_track_times(false)
         })
         .create(name)
 }
@@ -270,6 +272,7 @@ fn write_hdf5(tmp: &Path, header: &SnapshotHeader, fields: &[Field], prov: &Prov
                 .libver_v18()
                 .file_locking(false)
         })
+        .with_fcpl(|p| p.obj_track_times(false))
         .create(tmp)?;
     write_header(&ordered_group(&file, "Header")?, header)?;
     write_units(&ordered_group(&file, "Units")?)?;
@@ -402,30 +405,25 @@ fn write_particles(group: &Group, num_part: u64, fields: &[Field]) -> hdf5::Resu
     let n = num_part as usize;
     for f in fields {
         match f.column {
-            Column::F64 { data, width } => {
-                let builder = group.new_dataset::<f64>();
-                let ds = if width == 1 {
-                    builder.shape([n]).create(f.name)?
-                } else {
-                    builder.shape([n, width]).create(f.name)?
-                };
-                if n > 0 {
-                    ds.write_raw(data)?;
-                }
-            }
-            Column::U64(data) => {
-                let ds = group.new_dataset::<u64>().shape([n]).create(f.name)?;
-                if n > 0 {
-                    ds.write_raw(data)?;
-                }
-            }
-            Column::U32(data) => {
-                let ds = group.new_dataset::<u32>().shape([n]).create(f.name)?;
-                if n > 0 {
-                    ds.write_raw(data)?;
-                }
-            }
+            Column::F64 { data, width: 1 } => write_column(group, f.name, &[n], data)?,
+            Column::F64 { data, width } => write_column(group, f.name, &[n, width], data)?,
+            Column::U64(data) => write_column(group, f.name, &[n], data)?,
+            Column::U32(data) => write_column(group, f.name, &[n], data)?,
         }
+    }
+    Ok(())
+}
+
+/// One dataset, without modification times so that the same data always
+/// gives the same bytes.
+fn write_column<T: hdf5::H5Type>(group: &Group, name: &str, shape: &[usize], data: &[T]) -> hdf5::Result<()> {
+    let ds = group
+        .new_dataset::<T>()
+        .shape(shape)
+        .obj_track_times(false)
+        .create(name)?;
+    if !data.is_empty() {
+        ds.write_raw(data)?;
     }
     Ok(())
 }
