@@ -16,7 +16,7 @@ trap 'rm -rf "$out"' EXIT
 run() { # name threads [--set ...]
   local name=$1 threads=$2
   shift 2
-  "$bin" run "$wf" -q --output "$out/$name" --threads "$threads" --stats "$@" > "$out/$name.stats"
+  "$bin" run "$wf" -q --output "$out/$name" --checkpoint-dir "$out/$name.checkpoints" --threads "$threads" --stats "$@" > "$out/$name.stats"
 }
 get() { awk -v k="$2" '$1 == k { print $2 }' "$out/$1.stats"; }
 

@@ -77,6 +77,8 @@ fn numerical_failures_stop_the_run_with_exit_3_and_name_the_particle() {
         "workflows/verification/sod_1d.ej",
         "--output",
         out.to_str().unwrap(),
+        "--checkpoint-dir",
+        dir.path().join("checkpoints").to_str().unwrap(),
         "--set",
         "run.dt_min=1",
     ]);
@@ -209,12 +211,15 @@ fn a_run_never_overwrites_another_runs_snapshots() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let out_s = out.to_str().unwrap();
+    let checkpoints = dir.path().join("checkpoints");
     let args = [
         "run",
         "-q",
         "workflows/verification/sod_1d.ej",
         "--output",
         out_s,
+        "--checkpoint-dir",
+        checkpoints.to_str().unwrap(),
         "--set",
         "run.end_time=0.01",
         "--set",

@@ -1,5 +1,7 @@
 //! The `ejecta` command line.
 
+mod duration;
+mod inspect;
 mod logging;
 
 use crate::config::summary;
@@ -14,6 +16,7 @@ pub mod exit {
     pub const INVALID_INPUT: u8 = 1;
     pub const USAGE: u8 = 2;
     pub const RUN_FAILED: u8 = 3;
+    pub const STOPPED: u8 = 4;
 }
 
 const EXIT_CODES: &str = "\
@@ -21,7 +24,10 @@ Exit codes:
   0  success
   1  invalid input (the workflow or an override is wrong; diagnostics say where)
   2  usage error (unknown command or option)
-  3  the run failed (numerical failure or I/O error)
+  3  the run failed (numerical failure or I/O error, a checkpoint that cannot be written included)
+  4  the run stopped early with a checkpoint (SIGTERM, SIGINT, SIGUSR1, a STOP file in the
+     checkpoint directory, or --max-walltime); `ejecta resume` continues it
+  130 a second SIGINT aborted the run at once
 
 Logs go to stderr; set the level with -v/-q or RUST_LOG (e.g. RUST_LOG=ejecta=debug).";
 
@@ -58,23 +64,55 @@ enum Command {
         #[arg(long)]
         resolved: bool,
     },
-    /// Run a workflow.
+    /// Run a workflow from its initial conditions.
     Run {
         #[command(flatten)]
         workflow: WorkflowArgs,
-        /// Directory for snapshots (default: runs/<simulation name>/).
-        #[arg(long, short)]
-        output: Option<PathBuf>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Print cost figures (timings per step, rates, memory) as `key value` lines.
-        #[arg(long)]
-        stats: bool,
-        /// Replace snapshots that a different run left in the output directory.
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        run: RunArgs,
     },
+    /// Continue a run from its newest good checkpoint.
+    Resume {
+        /// A checkpoint directory, or one checkpoint file.
+        target: PathBuf,
+        /// Change a key that is safe to change on resume (run.end_time,
+        /// run.max_steps, output and checkpoint cadence, checkpoint.keep).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        #[command(flatten)]
+        run: RunArgs,
+    },
+    /// Print a snapshot's or checkpoint's header, provenance and lineage,
+    /// and verify its checksums.
+    Inspect {
+        /// A snapshot or checkpoint file.
+        file: PathBuf,
+    },
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// Directory for snapshots (default: runs/<simulation name>/; on resume,
+    /// the run's own).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// Directory for checkpoints (default: the workflow's checkpoint.dir,
+    /// else checkpoints/<simulation name>/; on resume, the checkpoint's).
+    #[arg(long)]
+    checkpoint_dir: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Checkpoint and stop (exit 4) before this much wall-clock time has
+    /// passed, e.g. `2h`, `90min`, `3600s`, `01:30:00`, `1-00:00:00`.
+    #[arg(long, value_name = "DURATION", value_parser = duration::parse)]
+    max_walltime: Option<f64>,
+    /// Print cost figures (timings per step, rates, memory) as `key value` lines.
+    #[arg(long)]
+    stats: bool,
+    /// Replace snapshots and checkpoints that a different run left behind.
+    #[arg(long)]
+    force: bool,
 }
 
 pub fn main() -> ExitCode {
@@ -115,50 +153,82 @@ fn dispatch(command: Command) -> u8 {
             }
             Err(code) => code,
         },
-        Command::Run {
-            workflow,
-            output,
-            threads,
-            stats,
-            force,
-        } => {
+        Command::Run { workflow, run } => {
             let w = match load(&workflow) {
                 Ok(w) => w,
                 Err(code) => return code,
             };
-            if threads == Some(0) {
-                eprintln!("error: --threads must be at least 1");
-                return exit::USAGE;
+            execute(&run, |options| crate::run::run(&w, options))
+        }
+        Command::Resume { target, set, run } => execute(&run, |options| crate::run::resume(&target, &set, options)),
+        Command::Inspect { file } => inspect::inspect(&file),
+    }
+}
+
+/// Runs or resumes with the common options and maps the outcome to an exit code.
+fn execute(
+    args: &RunArgs,
+    go: impl FnOnce(&crate::run::RunOptions) -> Result<crate::run::RunSummary, crate::run::RunError>,
+) -> u8 {
+    use crate::run::RunError;
+    if args.threads == Some(0) {
+        eprintln!("error: --threads must be at least 1");
+        return exit::USAGE;
+    }
+    let interrupt = match crate::run::stop::Interrupt::install() {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("error: cannot install signal handlers: {e}");
+            return exit::RUN_FAILED;
+        }
+    };
+    let options = crate::run::RunOptions {
+        output: args.output.clone(),
+        checkpoint_dir: args.checkpoint_dir.clone(),
+        threads: args.threads,
+        force: args.force,
+        max_walltime: args.max_walltime,
+        interrupt: Some(interrupt),
+    };
+    match go(&options) {
+        Ok(summary) => {
+            out(&format!(
+                "{}: {} particles, {} steps to t = {:e} s, {} snapshots in {}/ ({:.2} s, {:.3e} particle-steps/s)\n",
+                summary.name,
+                summary.particles,
+                summary.steps,
+                summary.time,
+                summary.snapshots,
+                summary.output_dir.display(),
+                summary.wall_seconds,
+                summary.particle_steps_per_second()
+            ));
+            if args.stats {
+                out(&summary.stats());
             }
-            let options = crate::run::RunOptions { output, threads, force };
-            match crate::run::run(&w, &options) {
-                Ok(summary) => {
-                    out(&format!(
-                        "{}: {} particles, {} steps to t = {:e} s, {} snapshots in {}/ ({:.2} s, {:.3e} particle-steps/s)\n",
-                        w.config.name,
-                        summary.particles,
-                        summary.steps,
-                        summary.time,
-                        summary.snapshots,
-                        summary.output_dir.display(),
-                        summary.wall_seconds,
-                        summary.particle_steps_per_second()
-                    ));
-                    if stats {
-                        out(&summary.stats());
-                    }
-                    exit::SUCCESS
+            match &summary.stopped {
+                Some(reason) => {
+                    eprintln!(
+                        "stopped early ({reason}); continue with `ejecta resume {}`",
+                        summary.checkpoint_dir.display()
+                    );
+                    exit::STOPPED
                 }
-                Err(e @ crate::run::RunError::OutputInUse(_)) => {
-                    eprintln!("error: {e}");
-                    exit::INVALID_INPUT
-                }
-                Err(e) => {
-                    tracing::error!("{e}");
-                    eprintln!("error: {e}");
-                    exit::RUN_FAILED
-                }
+                None => exit::SUCCESS,
             }
+        }
+        Err(RunError::Invalid(report)) => {
+            eprint!("{report}");
+            exit::INVALID_INPUT
+        }
+        Err(e @ (RunError::OutputInUse(_) | RunError::Resume(_))) => {
+            eprintln!("error: {e}");
+            exit::INVALID_INPUT
+        }
+        Err(e) => {
+            tracing::error!("{e}");
+            eprintln!("error: {e}");
+            exit::RUN_FAILED
         }
     }
 }

@@ -1,4 +1,4 @@
-//! The error of every snapshot operation: what was attempted, on which path,
+//! The error of every snapshot and checkpoint operation: what was attempted, on which path,
 //! and why it failed.
 
 use std::fmt;
@@ -10,6 +10,8 @@ pub enum Action {
     WriteSnapshot,
     ReadSnapshot,
     WriteXdmf,
+    WriteCheckpoint,
+    ReadCheckpoint,
 }
 
 impl Action {
@@ -18,6 +20,8 @@ impl Action {
             Action::WriteSnapshot => "write snapshot",
             Action::ReadSnapshot => "read snapshot",
             Action::WriteXdmf => "write XDMF file",
+            Action::WriteCheckpoint => "write checkpoint",
+            Action::ReadCheckpoint => "read checkpoint",
         }
     }
 }
@@ -31,9 +35,11 @@ pub enum IoErrorKind {
     Hdf5(hdf5::Error),
     /// The data handed in, or found in the file, does not fit the layout.
     Invalid(String),
+    /// The file's content fails its checksums or is incomplete.
+    Damaged(String),
 }
 
-/// A failed snapshot operation. Its message names the path and the cause,
+/// A failed snapshot or checkpoint operation. Its message names the path and the cause,
 /// e.g. `cannot write snapshot runs/x/snapshot_0003.h5: No space left on device`.
 #[derive(Debug)]
 pub struct IoError {
@@ -70,7 +76,7 @@ impl fmt::Display for IoErrorKind {
         match self {
             IoErrorKind::Os(e) => f.write_str(&os_message(e)),
             IoErrorKind::Hdf5(e) => f.write_str(&hdf5_message(e)),
-            IoErrorKind::Invalid(msg) => f.write_str(msg),
+            IoErrorKind::Invalid(msg) | IoErrorKind::Damaged(msg) => f.write_str(msg),
         }
     }
 }
@@ -92,7 +98,7 @@ impl std::error::Error for IoError {
         match &self.kind {
             IoErrorKind::Os(e) => Some(e),
             IoErrorKind::Hdf5(e) => Some(e),
-            IoErrorKind::Invalid(_) => None,
+            IoErrorKind::Invalid(_) | IoErrorKind::Damaged(_) => None,
         }
     }
 }

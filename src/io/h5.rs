@@ -1,4 +1,6 @@
-//! Small HDF5 helpers: numeric and fixed-length string attributes.
+//! Small HDF5 helpers shared by snapshots and checkpoints: file creation
+//! without timestamps, ordered groups, checksummed datasets, numeric and
+//! fixed-length string attributes.
 //!
 //! Strings are stored as fixed-length, NUL-padded byte strings of their exact
 //! length (ASCII, or UTF-8 when needed): yt's Gadget frontend calls
@@ -7,10 +9,122 @@
 //! fixed strings, so these go through the C API.
 
 use std::ffi::c_void;
+use std::path::Path;
 
+use hdf5::plist::file_access::FileCloseDegree;
+use hdf5::plist::group_create::{AttrCreationOrder, LinkCreationOrder};
 use hdf5::types::{TypeDescriptor, VarLenAscii, VarLenUnicode};
-use hdf5::{H5Type, Location};
+use hdf5::{Dataset, File, Group, H5Type, Location};
 use hdf5_sys::h5a::{H5Aread, H5Awrite};
+
+use super::error::IoErrorKind;
+
+/// The attribute holding a dataset's CRC-32 (IEEE) over its values as
+/// little-endian bytes.
+pub(crate) const CHECKSUM_ATTR: &str = "CRC32";
+
+/// A new file. The 1.8 format (HDF5 >= 1.8 reads it) allows attributes over
+/// 64 KiB, which the workflow text may need; no object records a
+/// modification time, so the same content always gives the same bytes;
+/// strong close: nothing stays open.
+pub(crate) fn create_file(path: &Path) -> hdf5::Result<File> {
+    File::with_options()
+        .with_fapl(|p| {
+            p.fclose_degree(FileCloseDegree::Strong)
+                .libver_v18()
+                .file_locking(false)
+        })
+        .with_fcpl(|p| p.obj_track_times(false))
+        .create(path)
+}
+
+/// Opens a file for reading; a missing or unreadable file gets the plain
+/// OS message rather than an HDF5 error stack.
+pub(crate) fn open_file(path: &Path) -> Result<File, IoErrorKind> {
+    std::fs::File::open(path)?;
+    Ok(File::with_options().with_fapl(|p| p.file_locking(false)).open(path)?)
+}
+
+/// A group that keeps its links and attributes in creation order, so
+/// datasets and materials read back (and list in h5py/h5dump) in write
+/// order, and records no modification time.
+pub(crate) fn ordered_group(parent: &Group, name: &str) -> hdf5::Result<Group> {
+    parent
+        .create_group_builder()
+        .with_gcpl(|p| {
+            p.link_creation_order(LinkCreationOrder::Indexed)
+                .attr_creation_order(AttrCreationOrder::Indexed)
+                .obj_track_times(false)
+        })
+        .create(name)
+}
+
+/// Dataset element types, checksummed over their little-endian bytes.
+pub(crate) trait Element: H5Type + Copy {
+    const SIZE: usize;
+    fn put_le(self, out: &mut [u8]);
+}
+
+macro_rules! element {
+    ($($t:ty),*) => {$(
+        impl Element for $t {
+            const SIZE: usize = std::mem::size_of::<$t>();
+            fn put_le(self, out: &mut [u8]) {
+                out.copy_from_slice(&self.to_le_bytes());
+            }
+        }
+    )*};
+}
+element!(f64, u64, u32);
+
+/// CRC-32 of the values' little-endian bytes (independent of the host).
+pub(crate) fn checksum<T: Element>(data: &[T]) -> u32 {
+    const BUF: usize = 8192;
+    let mut hasher = crc32fast::Hasher::new();
+    let mut buf = [0u8; BUF];
+    for chunk in data.chunks(BUF / T::SIZE) {
+        for (b, v) in buf.chunks_exact_mut(T::SIZE).zip(chunk) {
+            v.put_le(b);
+        }
+        hasher.update(&buf[..chunk.len() * T::SIZE]);
+    }
+    hasher.finalize()
+}
+
+/// Writes one dataset with its checksum attribute and returns the checksum.
+pub(crate) fn write_column<T: Element>(group: &Group, name: &str, shape: &[usize], data: &[T]) -> hdf5::Result<u32> {
+    let ds = group
+        .new_dataset::<T>()
+        .shape(shape)
+        .obj_track_times(false)
+        .create(name)?;
+    if !data.is_empty() {
+        ds.write_raw(data)?;
+    }
+    let sum = checksum(data);
+    attr_scalar(&ds, CHECKSUM_ATTR, sum)?;
+    Ok(sum)
+}
+
+/// Reads a dataset and verifies its checksum where it has one (files from
+/// other writers may not). Returns the values and the stored checksum.
+pub(crate) fn read_column<T: Element>(ds: &Dataset) -> Result<(Vec<T>, Option<u32>), IoErrorKind> {
+    let data: Vec<T> = ds.read_raw()?;
+    let stored = match ds.attr(CHECKSUM_ATTR) {
+        Ok(a) => Some(a.read_scalar::<u32>()?),
+        Err(_) => None,
+    };
+    if let Some(stored) = stored {
+        let computed = checksum(&data);
+        if computed != stored {
+            return Err(IoErrorKind::Damaged(format!(
+                "dataset {} fails its checksum (stored {stored:08x}, computed {computed:08x})",
+                ds.name()
+            )));
+        }
+    }
+    Ok((data, stored))
+}
 
 pub(crate) fn attr_scalar<T: H5Type>(loc: &Location, name: &str, value: T) -> hdf5::Result<()> {
     loc.new_attr::<T>().create(name)?.write_scalar(&value)

@@ -1,8 +1,9 @@
-//! Snapshot I/O: GADGET-layout HDF5 files (readable by h5py and yt's Gadget
+//! Snapshot and checkpoint I/O. Snapshots are GADGET-layout HDF5 files (readable by h5py and yt's Gadget
 //! frontend) with an XDMF sidecar for ParaView. The engine hands over plain
 //! columns; this layer knows nothing of SPH. See `docs/snapshot-format.md`.
 
 mod atomic;
+pub mod checkpoint;
 pub mod error;
 mod h5;
 pub mod snapshot;
@@ -11,6 +12,7 @@ pub mod xdmf;
 #[cfg(test)]
 mod tests;
 
+pub use checkpoint::{read_checkpoint, write_checkpoint, Checkpoint, CheckpointContent, Value};
 pub use error::{IoError, IoErrorKind};
 pub use snapshot::{
     read_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField, Provenance, Snapshot, SnapshotHeader,

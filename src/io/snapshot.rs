@@ -5,17 +5,18 @@
 use std::collections::HashSet;
 use std::path::Path;
 
-use hdf5::plist::file_access::FileCloseDegree;
-use hdf5::plist::group_create::{AttrCreationOrder, LinkCreationOrder};
 use hdf5::types::{FloatSize, IntSize, TypeDescriptor};
-use hdf5::{File, Group, IndexType, IterationOrder};
+use hdf5::{Group, IndexType, IterationOrder};
 
 use crate::config::Material;
 use crate::eos::{Eos, Tension};
 
 use super::atomic::write_atomically;
 use super::error::{Action, IoError, IoErrorKind};
-use super::h5::{attr_array, attr_scalar, attr_str, attr_str_array, read_attr_str, read_attr_strings};
+use super::h5::{
+    attr_array, attr_scalar, attr_str, attr_str_array, create_file, open_file, ordered_group, read_attr_str,
+    read_attr_strings, read_column, write_column,
+};
 use super::xdmf;
 
 /// The group holding the particle datasets (GADGET's gas particle type).
@@ -249,31 +250,8 @@ fn validate(header: &SnapshotHeader, fields: &[Field]) -> Result<(), String> {
     Ok(())
 }
 
-/// A group that keeps its links and attributes in creation order, so
-/// fields and materials read back (and list in h5py/h5dump) in write order,
-/// and records no modification times, so that a rerun writes the same bytes.
-fn ordered_group(parent: &Group, name: &str) -> hdf5::Result<Group> {
-    parent
-        .create_group_builder()
-        .with_gcpl(|p| {
-            p.link_creation_order(LinkCreationOrder::Indexed)
-                .attr_creation_order(AttrCreationOrder::Indexed)
-                .obj_track_times(false)
-        })
-        .create(name)
-}
-
 fn write_hdf5(tmp: &Path, header: &SnapshotHeader, fields: &[Field], prov: &Provenance) -> Result<(), IoErrorKind> {
-    // The 1.8 format (HDF5 >= 1.8 reads it) allows attributes over 64 KiB,
-    // which the workflow text may need. Strong close: nothing stays open.
-    let file = File::with_options()
-        .with_fapl(|p| {
-            p.fclose_degree(FileCloseDegree::Strong)
-                .libver_v18()
-                .file_locking(false)
-        })
-        .with_fcpl(|p| p.obj_track_times(false))
-        .create(tmp)?;
+    let file = create_file(tmp)?;
     write_header(&ordered_group(&file, "Header")?, header)?;
     write_units(&ordered_group(&file, "Units")?)?;
     write_materials(&ordered_group(&file, "Materials")?, prov.materials)?;
@@ -379,7 +357,7 @@ fn tension_name(t: &Tension) -> &'static str {
 
 /// `/Materials/<index>` per material (index = `MaterialID`), plus the
 /// `Names` attribute on `/Materials`.
-fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Result<()> {
+pub(crate) fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Result<()> {
     let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
     attr_str_array(group, "Names", &names)?;
     attr_scalar(group, "Count", materials.len() as u32)?;
@@ -409,21 +387,7 @@ fn write_particles(group: &Group, num_part: u64, fields: &[Field]) -> hdf5::Resu
             Column::F64 { data, width } => write_column(group, f.name, &[n, width], data)?,
             Column::U64(data) => write_column(group, f.name, &[n], data)?,
             Column::U32(data) => write_column(group, f.name, &[n], data)?,
-        }
-    }
-    Ok(())
-}
-
-/// One dataset, without modification times so that the same data always
-/// gives the same bytes.
-fn write_column<T: hdf5::H5Type>(group: &Group, name: &str, shape: &[usize], data: &[T]) -> hdf5::Result<()> {
-    let ds = group
-        .new_dataset::<T>()
-        .shape(shape)
-        .obj_track_times(false)
-        .create(name)?;
-    if !data.is_empty() {
-        ds.write_raw(data)?;
+        };
     }
     Ok(())
 }
@@ -436,14 +400,12 @@ pub fn read_snapshot(path: &Path) -> Result<Snapshot, IoError> {
     read_hdf5(path).map_err(|kind| IoError::new(Action::ReadSnapshot, path, kind))
 }
 
-fn invalid(msg: String) -> IoErrorKind {
+pub(crate) fn invalid(msg: String) -> IoErrorKind {
     IoErrorKind::Invalid(msg)
 }
 
 fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
-    // A missing or unreadable file gets the plain OS message.
-    std::fs::File::open(path)?;
-    let file = File::with_options().with_fapl(|p| p.file_locking(false)).open(path)?;
+    let file = open_file(path)?;
     let h = file.group("Header")?;
     let dimension = h.attr("Dimension")?.read_scalar::<i32>()?;
     let box_size: Vec<f64> = h.attr("BoxSize3")?.read_raw()?;
@@ -460,7 +422,10 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
             .first()
             .ok_or_else(|| invalid("Header/NumPart_ThisFile is empty".into()))?,
     };
-    let fields = read_particles(&file.group(PARTICLE_GROUP)?, header.num_part)?;
+    let fields = read_fields(&file.group(PARTICLE_GROUP)?, Some(header.num_part))?
+        .into_iter()
+        .map(|(f, _)| f)
+        .collect();
     let workflow = file.group("Workflow")?;
     let materials = file.group("Materials")?;
     Ok(Snapshot {
@@ -472,7 +437,9 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
     })
 }
 
-fn read_particles(group: &Group, num_part: u64) -> Result<Vec<OwnedField>, IoErrorKind> {
+/// The datasets of `group` in creation order, with their stored checksums;
+/// each must have `rows` rows when given.
+pub(crate) fn read_fields(group: &Group, rows: Option<u64>) -> Result<Vec<(OwnedField, Option<u32>)>, IoErrorKind> {
     let mut names = Vec::new();
     let by_creation = group.iter_visit(IndexType::CreationOrder, IterationOrder::Increasing, |name, _| {
         names.push(name.to_owned());
@@ -482,35 +449,40 @@ fn read_particles(group: &Group, num_part: u64) -> Result<Vec<OwnedField>, IoErr
         // Not written by us: no creation order index.
         names = group.member_names()?;
     }
+    let group_name = group.name();
     let mut fields = Vec::with_capacity(names.len());
     for name in names {
         let ds = group.dataset(&name)?;
         let shape = ds.shape();
         let desc = ds.dtype()?.to_descriptor()?;
-        let unsupported = || {
-            invalid(format!(
-                "dataset {PARTICLE_GROUP}/{name} has unsupported type {desc} with shape {shape:?}"
-            ))
-        };
-        if shape.first().map(|&r| r as u64) != Some(num_part) {
-            return Err(invalid(format!(
-                "dataset {PARTICLE_GROUP}/{name} has shape {shape:?}, expected {num_part} rows"
-            )));
+        if let Some(rows) = rows {
+            if shape.first().map(|&r| r as u64) != Some(rows) {
+                return Err(invalid(format!(
+                    "dataset {group_name}/{name} has shape {shape:?}, expected {rows} rows"
+                )));
+            }
         }
-        let column = match (&desc, shape.len()) {
-            (TypeDescriptor::Float(FloatSize::U8), 1) => OwnedColumn::F64 {
-                data: ds.read_raw()?,
-                width: 1,
-            },
-            (TypeDescriptor::Float(FloatSize::U8), 2) => OwnedColumn::F64 {
-                data: ds.read_raw()?,
-                width: shape[1],
-            },
-            (TypeDescriptor::Unsigned(IntSize::U8), 1) => OwnedColumn::U64(ds.read_raw()?),
-            (TypeDescriptor::Unsigned(IntSize::U4), 1) => OwnedColumn::U32(ds.read_raw()?),
-            _ => return Err(unsupported()),
+        let (column, sum) = match (&desc, shape.len()) {
+            (TypeDescriptor::Float(FloatSize::U8), 1 | 2) => {
+                let (data, sum) = read_column(&ds)?;
+                let width = shape.get(1).copied().unwrap_or(1);
+                (OwnedColumn::F64 { data, width }, sum)
+            }
+            (TypeDescriptor::Unsigned(IntSize::U8), 1) => {
+                let (data, sum) = read_column(&ds)?;
+                (OwnedColumn::U64(data), sum)
+            }
+            (TypeDescriptor::Unsigned(IntSize::U4), 1) => {
+                let (data, sum) = read_column(&ds)?;
+                (OwnedColumn::U32(data), sum)
+            }
+            _ => {
+                return Err(invalid(format!(
+                    "dataset {group_name}/{name} has unsupported type {desc} with shape {shape:?}"
+                )))
+            }
         };
-        fields.push(OwnedField { name, column });
+        fields.push((OwnedField { name, column }, sum));
     }
     Ok(fields)
 }

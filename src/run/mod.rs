@@ -3,11 +3,14 @@
 //! dimension, kernel and scheme, and runs the time loop with its output
 //! schedule, progress reporting and failure diagnostics.
 
+pub mod checkpoints;
 pub mod output;
 mod progress;
+pub mod resume;
 pub mod simulation;
+pub mod stop;
 
-use crate::config::{Boundary, Config, OutputCadence, Scheme as SchemeConfig, SsphDensity};
+use crate::config::{Boundary, CheckpointCadence, Config, OutputCadence, Scheme as SchemeConfig, SsphDensity};
 use crate::eos::Eos;
 use crate::ic;
 use crate::io::IoError;
@@ -16,6 +19,7 @@ use crate::sph::density::Smoothing;
 use crate::sph::{Disph, Failure, Scheme, Ssph};
 use crate::tree::Space;
 use crate::workflow::Workflow;
+use checkpoints::{LineageEntry, Schedule};
 use simulation::{Settings, Simulation, Timings};
 use std::fmt;
 use std::path::PathBuf;
@@ -23,20 +27,38 @@ use std::time::Instant;
 
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
-    /// Snapshot directory; default from the workflow.
+    /// Snapshot directory; default from the workflow (on resume, the one
+    /// the checkpoint recorded).
     pub output: Option<PathBuf>,
+    /// Checkpoint directory; default from the workflow.
+    pub checkpoint_dir: Option<PathBuf>,
     pub threads: Option<usize>,
-    /// Replace snapshots of a different run in the output directory.
+    /// Replace snapshots and checkpoints of a different run.
     pub force: bool,
+    /// Wall-clock seconds this process may run: it checkpoints and stops
+    /// early enough to finish writing before then.
+    pub max_walltime: Option<f64>,
+    /// Signals to stop on (installed by the command line).
+    pub interrupt: Option<stop::Interrupt>,
+}
+
+/// Where a run writes, where it starts from, and its history.
+struct Plan {
+    output_dir: PathBuf,
+    checkpoint_dir: PathBuf,
+    lineage: Vec<LineageEntry>,
+    resume: Option<resume::Resumed>,
 }
 
 /// What a finished run reports.
 #[derive(Clone, Debug)]
 pub struct RunSummary {
+    /// The simulation's name.
+    pub name: String,
     pub particles: usize,
     pub steps: u64,
     pub time: f64,
-    pub snapshots: u32,
+    pub snapshots: u64,
     pub wall_seconds: f64,
     /// Mean neighbours inside the kernel support.
     pub mean_neighbours: f64,
@@ -46,6 +68,11 @@ pub struct RunSummary {
     pub timings: Timings,
     pub clamps: simulation::Clamps,
     pub output_dir: PathBuf,
+    pub checkpoint_dir: PathBuf,
+    /// Checkpoints this process wrote.
+    pub checkpoints_written: u64,
+    /// Why the run stopped before its end (it left a checkpoint to resume).
+    pub stopped: Option<String>,
 }
 
 impl RunSummary {
@@ -63,6 +90,10 @@ pub enum RunError {
     /// A numerical failure, with the particle, quantity, step and time.
     Numerical(String),
     Io(IoError),
+    /// No checkpoint to continue from, or a change that a resume refuses.
+    Resume(String),
+    /// The workflow with the overrides given on resume does not validate.
+    Invalid(String),
 }
 
 impl fmt::Display for RunError {
@@ -72,6 +103,8 @@ impl fmt::Display for RunError {
             RunError::OutputInUse(m) => f.write_str(m),
             RunError::Numerical(m) => write!(f, "numerical failure: {m}"),
             RunError::Io(e) => write!(f, "{e}"),
+            RunError::Resume(m) => write!(f, "cannot resume: {m}"),
+            RunError::Invalid(m) => f.write_str(m),
         }
     }
 }
@@ -84,33 +117,99 @@ impl From<IoError> for RunError {
     }
 }
 
-/// Runs a workflow to its end time.
+/// Runs a workflow from its initial conditions to its end time.
 pub fn run(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, RunError> {
-    let threads = options.threads.unwrap_or(0);
-    let dir = options
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(workflow.config.output_dir()));
+    let c = &workflow.config;
+    let output_dir = options.output.clone().unwrap_or_else(|| PathBuf::from(c.output_dir()));
     if !options.force {
-        check_output_dir(&dir, &workflow.config)?;
+        check_output_dir(&output_dir, c)?;
     }
+    let plan = Plan {
+        output_dir,
+        checkpoint_dir: options
+            .checkpoint_dir
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(c.checkpoint_dir())),
+        lineage: vec![LineageEntry {
+            run_id: checkpoints::new_run_id(),
+            resumed_from: None,
+            step: 0,
+            time: 0.0,
+            threads: threads(options),
+            code_version: env!("CARGO_PKG_VERSION").to_string(),
+            git_revision: checkpoints::GIT_REVISION.to_string(),
+            changes: workflow.overrides.clone(),
+        }],
+        resume: None,
+    };
+    in_pool(workflow, options, &plan)
+}
+
+/// Continues a run from the newest good checkpoint in `target` (a
+/// checkpoint directory or one checkpoint file), with `sets` applied where
+/// they are safe to change.
+pub fn resume(target: &std::path::Path, sets: &[String], options: &RunOptions) -> Result<RunSummary, RunError> {
+    let (workflow, resumed) = resume::prepare(target, sets)?;
+    let checkpoint_dir = options.checkpoint_dir.clone().unwrap_or_else(|| resumed.dir.clone());
+    let output_dir = match &options.output {
+        Some(o) => o.clone(),
+        None => PathBuf::from(
+            resumed
+                .checkpoint
+                .str("OutputDir")
+                .map_err(|e| RunError::Resume(format!("{}: {e}", resumed.path.display())))?,
+        ),
+    };
+    let mut lineage = resumed.lineage.clone();
+    lineage.push(LineageEntry {
+        run_id: checkpoints::new_run_id(),
+        resumed_from: Some(format!(
+            "{} (run {})",
+            resumed.path.display(),
+            resumed.checkpoint.str("RunId").unwrap_or("?")
+        )),
+        step: resumed.checkpoint.u64("Step").unwrap_or(0),
+        time: resumed.checkpoint.f64("Time").unwrap_or(0.0),
+        threads: threads(options),
+        code_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_revision: checkpoints::GIT_REVISION.to_string(),
+        changes: sets.to_vec(),
+    });
+    for change in sets {
+        tracing::info!("on resume: --set {change}");
+    }
+    let plan = Plan {
+        output_dir,
+        checkpoint_dir,
+        lineage,
+        resume: Some(resumed),
+    };
+    in_pool(&workflow, options, &plan)
+}
+
+fn threads(options: &RunOptions) -> usize {
+    options.threads.unwrap_or_else(rayon::current_num_threads)
+}
+
+fn in_pool(workflow: &Workflow, options: &RunOptions, plan: &Plan) -> Result<RunSummary, RunError> {
+    let threads = options.threads.unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| RunError::Setup(format!("cannot start {threads} threads: {e}")))?;
-    pool.install(|| dispatch(workflow, options))
+    pool.install(|| dispatch(workflow, options, plan))
 }
 
-fn dispatch(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, RunError> {
+fn dispatch(workflow: &Workflow, options: &RunOptions, plan: &Plan) -> Result<RunSummary, RunError> {
     let c = &workflow.config;
     macro_rules! by_kernel {
         ($d:literal) => {
             match c.kernel.kind {
-                KernelKind::CubicSpline => by_scheme::<$d, CubicSpline>(workflow, options),
-                KernelKind::QuinticSpline => by_scheme::<$d, QuinticSpline>(workflow, options),
-                KernelKind::WendlandC2 => by_scheme::<$d, WendlandC2>(workflow, options),
-                KernelKind::WendlandC4 => by_scheme::<$d, WendlandC4>(workflow, options),
-                KernelKind::WendlandC6 => by_scheme::<$d, WendlandC6>(workflow, options),
+                KernelKind::CubicSpline => by_scheme::<$d, CubicSpline>(workflow, options, plan),
+                KernelKind::QuinticSpline => by_scheme::<$d, QuinticSpline>(workflow, options, plan),
+                KernelKind::WendlandC2 => by_scheme::<$d, WendlandC2>(workflow, options, plan),
+                KernelKind::WendlandC4 => by_scheme::<$d, WendlandC4>(workflow, options, plan),
+                KernelKind::WendlandC6 => by_scheme::<$d, WendlandC6>(workflow, options, plan),
             }
         };
     }
@@ -121,7 +220,11 @@ fn dispatch(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, Run
     }
 }
 
-fn by_scheme<const D: usize, K: Kernel<D>>(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, RunError> {
+fn by_scheme<const D: usize, K: Kernel<D>>(
+    workflow: &Workflow,
+    options: &RunOptions,
+    plan: &Plan,
+) -> Result<RunSummary, RunError> {
     let c = &workflow.config;
     let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
     match &c.scheme {
@@ -131,9 +234,10 @@ fn by_scheme<const D: usize, K: Kernel<D>>(workflow: &Workflow, options: &RunOpt
             Ssph {
                 continuity: *density == SsphDensity::Continuity,
             },
+            plan,
         ),
         SchemeConfig::Disph { alpha, p_min } => {
-            drive::<D, K, Disph>(workflow, options, Disph::new(*alpha, *p_min, &eos))
+            drive::<D, K, Disph>(workflow, options, Disph::new(*alpha, *p_min, &eos), plan)
         }
     }
 }
@@ -167,10 +271,10 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     workflow: &Workflow,
     options: &RunOptions,
     scheme: S,
+    plan: &Plan,
 ) -> Result<RunSummary, RunError> {
     let c = &workflow.config;
     let wall = Instant::now();
-    let state = ic::generate::<D>(c).map_err(RunError::Setup)?;
     let space = space::<D>(c);
     let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
     let settings = Settings {
@@ -183,39 +287,84 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         viscosity: (&c.viscosity).into(),
         gravity: c.gravity.as_ref().map(|g| std::array::from_fn(|a| g[a])),
     };
-    let n = state.len();
-    tracing::info!(
-        "{}: {} particles, {}D, {} with {}",
-        c.name,
-        n,
-        D,
-        S::NAME,
-        c.kernel.kind.name()
-    );
-    check_support_fits(c, &state.h, K::GAMMA)?;
-    let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings)
-        .map_err(|f| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f))))?;
-    let dir = options.output.clone().unwrap_or_else(|| PathBuf::from(c.output_dir()));
-    let energy0 = energy(&sim);
-
-    let mut snapshots = 0u32;
-    let write = |sim: &mut Simulation<D, K, S>, index: u32| -> Result<(), RunError> {
+    let mut store = checkpoints::Store::open(
+        &plan.checkpoint_dir,
+        c.checkpoint.keep,
+        plan.lineage.clone(),
+        absolute(&plan.output_dir),
+    )?;
+    let dir = &plan.output_dir;
+    let write = |sim: &mut Simulation<D, K, S>, index: u64| -> Result<(), RunError> {
         let t = Instant::now();
-        output::write(sim, workflow, &output::snapshot_path(&dir, index))?;
+        output::write(sim, workflow, &output::snapshot_path(dir, index))?;
         sim.timings.io += t.elapsed().as_secs_f64();
         Ok(())
     };
-    write(&mut sim, snapshots)?;
-    snapshots += 1;
-    let end = c.run.end_time;
-    let mut next_output = 1u64;
-    let (dt0, _) = sim.stable_dt();
-    let mut progress = progress::Progress::new(end);
-    loop {
-        if sim.time >= end || c.run.max_steps.is_some_and(|m| sim.step >= m) {
-            break;
+    let (mut sim, mut schedule) = match &plan.resume {
+        None => {
+            clear_foreign_checkpoints(&plan.checkpoint_dir, c, options.force)?;
+            let state = ic::generate::<D>(c).map_err(RunError::Setup)?;
+            tracing::info!(
+                "{}: {} particles, {}D, {} with {}",
+                c.name,
+                state.len(),
+                D,
+                S::NAME,
+                c.kernel.kind.name()
+            );
+            check_support_fits(c, &state.h, K::GAMMA)?;
+            let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings)
+                .map_err(|f| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f))))?;
+            write(&mut sim, 0)?;
+            let schedule = Schedule {
+                next_output: 1,
+                snapshots: 1,
+                checkpoints: 0,
+                dt_initial: sim.stable_dt().0,
+                energy_initial: energy(&sim),
+            };
+            (sim, schedule)
         }
+        Some(r) => restore::<D, K, S>(r, c, space, scheme, eos, settings)?,
+    };
+    let n = sim.state.len();
+    let end = c.run.end_time;
+    let complete = |sim: &Simulation<D, K, S>| sim.time >= end || c.run.max_steps.is_some_and(|m| sim.step >= m);
+    let mut watch = stop::Watch::new(
+        options.interrupt.clone(),
+        &plan.checkpoint_dir,
+        options.max_walltime,
+        wall,
+    );
+    let mut last_checkpoint = Instant::now();
+    let mut snapshot_cost = 0.0f64;
+    let mut stopped = None;
+    let mut written = 0u64;
+    let mut checkpoint =
+        |sim: &mut Simulation<D, K, S>, schedule: &mut Schedule, watch: &mut stop::Watch| -> Result<(), RunError> {
+            let t = Instant::now();
+            schedule.checkpoints += 1;
+            let path = store.write(sim, schedule, workflow)?;
+            let cost = t.elapsed().as_secs_f64();
+            sim.timings.checkpoint += cost;
+            written += 1;
+            watch.checkpoint_cost = Some(cost);
+            tracing::info!("checkpoint {} ({cost:.2} s)", path.display());
+            Ok(())
+        };
+    let already_complete = plan.resume.is_some() && complete(&sim);
+    if already_complete {
+        tracing::info!(
+            "the run is already complete at step {}, t = {:e} s; nothing to do",
+            sim.step,
+            sim.time
+        );
+    }
+    let mut progress = progress::Progress::new(end);
+    while !complete(&sim) {
+        let step_start = Instant::now();
         let (mut dt, limiter) = sim.stable_dt();
+        let dt0 = schedule.dt_initial;
         let collapse = dt < c.run.dt_min.unwrap_or(0.0) || dt < 1e-6 * dt0 || !dt.is_finite() && dt0.is_finite();
         if collapse {
             let f = Failure {
@@ -229,7 +378,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         // Land exactly on output times and the end time.
         let mut target = end;
         if let OutputCadence::Time(every) = c.output.cadence {
-            target = target.min(next_output as f64 * every);
+            target = target.min(schedule.next_output as f64 * every);
         }
         let mut landing = false;
         if sim.time + dt >= target {
@@ -242,32 +391,68 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             sim.time = target;
         }
         let due = match c.output.cadence {
-            OutputCadence::Time(every) => sim.time >= next_output as f64 * every,
+            OutputCadence::Time(every) => sim.time >= schedule.next_output as f64 * every,
             OutputCadence::Steps(k) => sim.step % k == 0,
         };
         if due && sim.time < end {
-            write(&mut sim, snapshots)?;
-            snapshots += 1;
-            next_output += 1;
+            let t = Instant::now();
+            write(&mut sim, schedule.snapshots)?;
+            snapshot_cost = t.elapsed().as_secs_f64();
+            schedule.snapshots += 1;
+            schedule.next_output += 1;
         }
         progress.update(sim.step, sim.time, dt);
+        watch.longest_step = watch.longest_step.max(step_start.elapsed().as_secs_f64());
+        if complete(&sim) {
+            break;
+        }
+        let reason = watch.check(snapshot_cost);
+        let periodic = match c.checkpoint.cadence {
+            CheckpointCadence::WallClock(every) => last_checkpoint.elapsed().as_secs_f64() >= every,
+            CheckpointCadence::Steps(k) => sim.step % k == 0,
+        };
+        if reason.is_some() || periodic {
+            checkpoint(&mut sim, &mut schedule, &mut watch)?;
+            last_checkpoint = Instant::now();
+        }
+        if let Some(reason) = reason {
+            if matches!(reason, stop::StopReason::StopFile(_)) {
+                watch.clear_stop_file();
+            }
+            tracing::warn!(
+                "{reason}: stopped at step {}, t = {:e} s; `ejecta resume {}` continues",
+                sim.step,
+                sim.time,
+                plan.checkpoint_dir.display()
+            );
+            stopped = Some(reason);
+            break;
+        }
     }
-    write(&mut sim, snapshots)?;
-    snapshots += 1;
+    if stopped.is_none() && !already_complete {
+        write(&mut sim, schedule.snapshots)?;
+        schedule.snapshots += 1;
+        checkpoint(&mut sim, &mut schedule, &mut watch)?;
+    }
     progress.finish();
     let energy1 = energy(&sim);
+    let energy0 = schedule.energy_initial;
     let summary = RunSummary {
+        name: c.name.clone(),
         particles: n,
         steps: sim.step,
         time: sim.time,
-        snapshots,
+        snapshots: schedule.snapshots,
         wall_seconds: wall.elapsed().as_secs_f64(),
         mean_neighbours: sim.mean_gather_neighbours(),
         peak_memory_bytes: peak_memory(),
         energy_error: (energy1 - energy0) / energy0.abs().max(f64::MIN_POSITIVE),
         timings: sim.timings,
         clamps: sim.clamps,
-        output_dir: dir,
+        output_dir: dir.clone(),
+        checkpoint_dir: plan.checkpoint_dir.clone(),
+        checkpoints_written: written,
+        stopped: stopped.map(|r| r.to_string()),
     };
     if summary.clamps.energy > 0 {
         tracing::warn!(
@@ -277,7 +462,12 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         );
     }
     tracing::info!(
-        "finished: {} steps to t = {:e} s, {} snapshots, {:.2} s wall, {:.3e} particle-steps/s, energy error {:.2e}",
+        "{}: {} steps to t = {:e} s, {} snapshots, {:.2} s wall, {:.3e} particle-steps/s, energy error {:.2e}",
+        if summary.stopped.is_some() {
+            "stopped"
+        } else {
+            "finished"
+        },
         summary.steps,
         summary.time,
         summary.snapshots,
@@ -286,6 +476,47 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         summary.energy_error
     );
     Ok(summary)
+}
+
+/// The engine and counters stored in a checkpoint, for the resumed
+/// workflow (whose output cadence may have changed).
+fn restore<const D: usize, K: Kernel<D>, S: Scheme>(
+    r: &resume::Resumed,
+    c: &Config,
+    space: Space<D>,
+    scheme: S,
+    eos: Vec<Eos>,
+    settings: Settings<D>,
+) -> Result<(Simulation<D, K, S>, Schedule), RunError> {
+    let ck = &r.checkpoint;
+    let damaged = |e: String| RunError::Resume(format!("{}: {e}", r.path.display()));
+    let (state, engine, mut schedule, clamps) = checkpoints::restored_state::<D>(ck).map_err(damaged)?;
+    let (time, step) = (ck.f64("Time").map_err(damaged)?, ck.u64("Step").map_err(damaged)?);
+    let sim = Simulation::<D, K, S>::restore(state, space, scheme, eos, settings, engine, time, step, clamps)
+        .map_err(damaged)?;
+    // The engine must agree with the one that wrote the file on the next step.
+    let stored_dt = ck.f64("NextDt").map_err(damaged)?;
+    if sim.stable_dt().0.to_bits() != stored_dt.to_bits() {
+        return Err(damaged(format!(
+            "the next time step computed from the stored state ({:e} s) differs from the stored one ({stored_dt:e} s)",
+            sim.stable_dt().0
+        )));
+    }
+    if let (OutputCadence::Time(every), true) = (c.output.cadence, r.output_cadence_changed) {
+        schedule.next_output = (time / every * (1.0 + 1e-12)).floor() as u64 + 1;
+    }
+    tracing::info!(
+        "{}: {} particles, {}D, {} with {}, resumed from {} at step {}, t = {:e} s",
+        c.name,
+        sim.state.len(),
+        D,
+        S::NAME,
+        c.kernel.kind.name(),
+        r.path.display(),
+        step,
+        time
+    );
+    Ok((sim, schedule))
 }
 
 fn describe_initial(c: &Config, f: &Failure) -> String {
@@ -352,6 +583,11 @@ impl RunSummary {
             format!("seconds_per_step_force {:.6}", per_step(t.force)),
             format!("seconds_per_step_integration {:.6}", per_step(t.integration)),
             format!("seconds_per_step_io {:.6}", per_step(t.io)),
+            format!("checkpoints_written {}", self.checkpoints_written),
+            format!(
+                "seconds_per_checkpoint {:.6}",
+                t.checkpoint / self.checkpoints_written.max(1) as f64
+            ),
             format!("energy_error {:.4e}", self.energy_error),
             format!("energy_clamps {}", self.clamps.energy),
         ];
@@ -386,4 +622,50 @@ fn check_output_dir(dir: &std::path::Path, config: &Config) -> Result<(), RunErr
          choose another directory with --output, or pass --force to replace them",
         dir.display()
     )))
+}
+
+/// `path` made absolute against the working directory (not resolved
+/// through links), for the record in checkpoints.
+fn absolute(path: &std::path::Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// A fresh run may share its checkpoint directory only with checkpoints of
+/// the same configuration (which continue the same trajectory); others are
+/// refused, or removed with `--force`.
+fn clear_foreign_checkpoints(dir: &std::path::Path, config: &Config, force: bool) -> Result<(), RunError> {
+    let existing = checkpoints::list(dir);
+    let Some((_, newest)) = existing.first() else {
+        return Ok(());
+    };
+    let same = crate::io::read_checkpoint(newest)
+        .ok()
+        .and_then(|c| Config::from_ron(&c.resolved_config).ok())
+        .is_some_and(|c| c == *config);
+    if same {
+        return Ok(());
+    }
+    if !force {
+        return Err(RunError::OutputInUse(format!(
+            "{} holds checkpoints of a different run; continue it with `ejecta resume {}`, \
+             choose another directory with --checkpoint-dir, or pass --force to replace them",
+            dir.display(),
+            dir.display()
+        )));
+    }
+    for (_, p) in &existing {
+        std::fs::remove_file(p).map_err(|e| {
+            RunError::Io(IoError::new(
+                crate::io::error::Action::WriteCheckpoint,
+                p,
+                crate::io::IoErrorKind::Os(e),
+            ))
+        })?;
+    }
+    tracing::warn!(
+        "--force: removed {} checkpoints of another run from {}",
+        existing.len(),
+        dir.display()
+    );
+    Ok(())
 }

@@ -9,7 +9,7 @@ use crate::sph::Scheme;
 use crate::workflow::Workflow;
 use std::path::{Path, PathBuf};
 
-pub fn snapshot_path(dir: &Path, index: u32) -> PathBuf {
+pub fn snapshot_path(dir: &Path, index: u64) -> PathBuf {
     dir.join(format!("snapshot_{index:04}.h5"))
 }
 

@@ -37,7 +37,21 @@ pub struct Timings {
     pub density: f64,
     pub force: f64,
     pub integration: f64,
+    /// Snapshot writing.
     pub io: f64,
+    /// Checkpoint writing and verification.
+    pub checkpoint: f64,
+}
+
+/// The engine's own state between steps, beyond the particles: see
+/// [`Simulation::restore`].
+#[derive(Clone, Debug)]
+pub struct EngineState {
+    /// `Tree::topology` of the last sort.
+    pub tree: Vec<u32>,
+    pub moved_since_sort: f64,
+    /// Signal velocity per particle from the last force evaluation.
+    pub v_signal: Vec<f64>,
 }
 
 pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
@@ -85,6 +99,57 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         integrate::predict(&sim.state, &mut sim.derived, 0.0, true);
         sim.evaluate()?;
         Ok(sim)
+    }
+
+    /// Continues from a checkpoint: the particle state in its stored memory
+    /// order, the tree topology of the last sort, the distance moved since
+    /// that sort and the signal velocities that set the next time step.
+    /// Nothing is re-evaluated, so the next step is the one the
+    /// interrupted run would have taken, bit for bit.
+    #[allow(clippy::too_many_arguments)]
+    pub fn restore(
+        state: State<D>,
+        space: Space<D>,
+        scheme: S,
+        eos: Vec<Eos>,
+        settings: Settings<D>,
+        engine: EngineState,
+        time: f64,
+        step: u64,
+        clamps: Clamps,
+    ) -> Result<Self, String> {
+        let n = state.len();
+        if engine.v_signal.len() != n {
+            return Err(format!("{} signal velocities for {n} particles", engine.v_signal.len()));
+        }
+        let tree = Tree::from_topology(&engine.tree, n).map_err(|e| format!("the stored tree: {e}"))?;
+        let mut derived = Derived::default();
+        derived.resize(n);
+        derived.v_signal = engine.v_signal;
+        Ok(Simulation {
+            state,
+            derived,
+            space,
+            scheme,
+            eos,
+            settings,
+            time,
+            step,
+            timings: Timings::default(),
+            clamps,
+            tree,
+            moved_since_sort: engine.moved_since_sort,
+            kernel: PhantomData,
+        })
+    }
+
+    /// What the engine carries between steps besides the particle state.
+    pub fn engine_state(&self) -> EngineState {
+        EngineState {
+            tree: self.tree.topology(),
+            moved_since_sort: self.moved_since_sort,
+            v_signal: self.derived.v_signal.clone(),
+        }
     }
 
     /// Mean number of neighbours inside each particle's own support H_i,

@@ -117,22 +117,90 @@ impl<const D: usize> Tree<D> {
             // which keeps the tree valid (bounds are recomputed anyway).
             tree.split_by_count(0);
         }
-        tree.leaves = (0..tree.nodes.len() as u32)
-            .filter(|&i| tree.nodes[i as usize].n_children == 0)
+        tree.index();
+        tree
+    }
+
+    /// Leaves and walk groups from the node topology.
+    fn index(&mut self) {
+        self.leaves = (0..self.nodes.len() as u32)
+            .filter(|&i| self.nodes[i as usize].n_children == 0)
             .collect();
         // Leaves in particle order, so that rows of neighbour lists line up.
-        tree.leaves.sort_unstable_by_key(|&l| tree.nodes[l as usize].start);
+        self.leaves.sort_unstable_by_key(|&l| self.nodes[l as usize].start);
+        self.groups.clear();
         let mut stack = vec![0u32];
         while let Some(k) = stack.pop() {
-            let node = &tree.nodes[k as usize];
+            let node = &self.nodes[k as usize];
             if node.n_children == 0 || (node.end - node.start) as usize <= GROUP_SIZE {
-                tree.groups.push(k);
+                self.groups.push(k);
             } else {
                 stack.extend(node.first_child..node.first_child + node.n_children);
             }
         }
-        tree.groups.sort_unstable_by_key(|&g| tree.nodes[g as usize].start);
-        tree
+        self.groups.sort_unstable_by_key(|&g| self.nodes[g as usize].start);
+    }
+
+    /// The topology as (start, end, first child, child count) per node. The
+    /// tree's shape depends on the positions at the last sort, so a restart
+    /// that continues bit for bit needs it; bounds come from `refresh`.
+    pub fn topology(&self) -> Vec<u32> {
+        self.nodes
+            .iter()
+            .flat_map(|n| [n.start, n.end, n.first_child, n.n_children])
+            .collect()
+    }
+
+    /// The tree that `topology` described, over `n` particles; an error
+    /// when the numbers do not describe a tree over them.
+    pub fn from_topology(topology: &[u32], n: usize) -> Result<Self, String> {
+        if n == 0 {
+            return Ok(Tree::default());
+        }
+        if topology.is_empty() || topology.len() % 4 != 0 {
+            return Err(format!("{} values do not make whole nodes", topology.len()));
+        }
+        let count = topology.len() / 4;
+        let mut tree = Tree {
+            nodes: topology
+                .chunks_exact(4)
+                .map(|q| Node {
+                    first_child: q[2],
+                    n_children: q[3],
+                    ..Node::new(q[0], q[1])
+                })
+                .collect(),
+            leaves: Vec::new(),
+            groups: Vec::new(),
+        };
+        if tree.nodes[0].start != 0 || tree.nodes[0].end as usize != n {
+            return Err(format!("the root does not span the {n} particles"));
+        }
+        for (k, node) in tree.nodes.iter().enumerate() {
+            if node.n_children == 0 {
+                continue;
+            }
+            let (first, last) = (
+                node.first_child as usize,
+                node.first_child as usize + node.n_children as usize,
+            );
+            // Children come after their parent (no cycles) and tile its range.
+            if first <= k || last > count {
+                return Err(format!("node {k} has children outside the tree"));
+            }
+            let mut at = node.start;
+            for c in &tree.nodes[first..last] {
+                if c.start != at || c.end <= c.start {
+                    return Err(format!("the children of node {k} do not tile its particles"));
+                }
+                at = c.end;
+            }
+            if at != node.end {
+                return Err(format!("the children of node {k} do not tile its particles"));
+            }
+        }
+        tree.index();
+        Ok(tree)
     }
 
     fn split(&mut self, node: usize, level: u32, keys: &[u64]) {

@@ -26,11 +26,21 @@ pub fn text(o: &Output) -> String {
     )
 }
 
-/// Runs `workflow` with overrides into a fresh directory and returns it.
+/// Runs `workflow` with overrides into a fresh directory and returns its
+/// snapshot directory `out` (checkpoints go to `checkpoints` beside it).
 pub fn run(workflow: &str, sets: &[&str], extra: &[&str]) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().expect("temporary directory");
     let out = dir.path().join("out");
-    let mut args = vec!["run", "-q", workflow, "--output", out.to_str().expect("utf-8")];
+    let checkpoints = dir.path().join("checkpoints");
+    let mut args = vec![
+        "run",
+        "-q",
+        workflow,
+        "--output",
+        out.to_str().expect("utf-8"),
+        "--checkpoint-dir",
+        checkpoints.to_str().expect("utf-8"),
+    ];
     for s in sets {
         args.push("--set");
         args.push(s);

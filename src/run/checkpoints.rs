@@ -1,0 +1,360 @@
+//! The checkpoint store of one run: naming, writing (verified before older
+//! files are pruned), finding the newest good checkpoint, and converting
+//! between the engine's state and the stored fields. See
+//! `docs/checkpoint-restart.md`.
+
+use super::simulation::{Clamps, EngineState, Simulation};
+use super::RunError;
+use crate::io::error::Action;
+use crate::io::{self, Checkpoint, CheckpointContent, Field, IoError, IoErrorKind, OwnedColumn, Value};
+use crate::kernel::Kernel;
+use crate::sph::particles::State;
+use crate::sph::Scheme;
+use crate::workflow::Workflow;
+use serde::{Deserialize, Serialize};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// `checkpoint_<step>.h5`, the step zero-padded so that names sort by step.
+pub fn checkpoint_path(dir: &Path, step: u64) -> PathBuf {
+    dir.join(format!("checkpoint_{step:08}.h5"))
+}
+
+fn step_of(path: &Path) -> Option<u64> {
+    let name = path.file_name()?.to_str()?;
+    let digits = name.strip_prefix("checkpoint_")?.strip_suffix(".h5")?;
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok()
+}
+
+/// The checkpoint files in `dir`, newest (highest step) first. Temporary
+/// files of an interrupted write and files set aside are not listed.
+pub fn list(dir: &Path) -> Vec<(u64, PathBuf)> {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut found: Vec<(u64, PathBuf)> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter_map(|p| step_of(&p).map(|s| (s, p)))
+        .collect();
+    found.sort_by(|a, b| b.0.cmp(&a.0));
+    found
+}
+
+/// Counters of the driver that a continuation needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Schedule {
+    /// Index of the next time-cadence output (output k is due at k·every).
+    pub next_output: u64,
+    /// Snapshots written so far (the next one's number).
+    pub snapshots: u64,
+    /// Checkpoints written over the whole lineage.
+    pub checkpoints: u64,
+    /// The first stable time step (the collapse test compares against it).
+    pub dt_initial: f64,
+    /// Total energy at t = 0 (the energy error is relative to it).
+    pub energy_initial: f64,
+}
+
+/// One run in the history that led to a checkpoint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LineageEntry {
+    pub run_id: String,
+    /// `None` for a run from the workflow; else the checkpoint file it
+    /// continued from and the run that wrote it.
+    pub resumed_from: Option<String>,
+    pub step: u64,
+    pub time: f64,
+    pub threads: usize,
+    pub code_version: String,
+    pub git_revision: String,
+    /// Overrides given when this run started (`--set` on resume).
+    pub changes: Vec<String>,
+}
+
+pub fn lineage_to_ron(lineage: &[LineageEntry]) -> String {
+    ron::ser::to_string_pretty(lineage, ron::ser::PrettyConfig::default()).unwrap_or_default()
+}
+
+pub fn lineage_from_ron(text: &str) -> Result<Vec<LineageEntry>, String> {
+    ron::from_str(text).map_err(|e| format!("the lineage cannot be read: {e}"))
+}
+
+/// A fresh id for a run: 16 hex digits from the system's random hasher
+/// keys, the time and the process id.
+pub fn new_run_id() -> String {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u128(
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos()),
+    );
+    h.write_u32(std::process::id());
+    format!("{:016x}", h.finish())
+}
+
+pub const GIT_REVISION: &str = env!("EJECTA_GIT_REVISION");
+
+/// Where a run keeps its checkpoints, and what it has written there.
+pub struct Store {
+    pub dir: PathBuf,
+    pub keep: u32,
+    pub run_id: String,
+    pub lineage: Vec<LineageEntry>,
+    /// Absolute snapshot directory, recorded so that `resume` finds it.
+    pub output_dir: PathBuf,
+    pub last_written: Option<(u64, PathBuf)>,
+    /// Held for the whole run: one process per checkpoint directory.
+    _lock: fs::File,
+}
+
+impl Store {
+    /// Takes the checkpoint directory for this process, creating it.
+    pub fn open(dir: &Path, keep: u32, lineage: Vec<LineageEntry>, output_dir: PathBuf) -> Result<Store, RunError> {
+        let fail = |e: std::io::Error| RunError::Io(IoError::new(Action::WriteCheckpoint, dir, IoErrorKind::Os(e)));
+        fs::create_dir_all(dir).map_err(fail)?;
+        let lock_path = dir.join(".lock");
+        let lock = fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock_path)
+            .map_err(fail)?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(fs::TryLockError::WouldBlock) => {
+                return Err(RunError::OutputInUse(format!(
+                    "another ejecta process is running with the checkpoint directory {}; \
+                     wait for it to end or use another directory",
+                    dir.display()
+                )))
+            }
+            Err(fs::TryLockError::Error(e)) => return Err(fail(e)),
+        }
+        let run_id = lineage.last().map(|l| l.run_id.clone()).unwrap_or_default();
+        Ok(Store {
+            dir: dir.to_path_buf(),
+            keep,
+            run_id,
+            lineage,
+            output_dir,
+            last_written: None,
+            _lock: lock,
+        })
+    }
+
+    /// Writes a checkpoint of the current state, reads it back to verify
+    /// every checksum, and only then removes checkpoints beyond `keep`.
+    pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
+        &mut self,
+        sim: &Simulation<D, K, S>,
+        schedule: &Schedule,
+        workflow: &Workflow,
+    ) -> Result<PathBuf, RunError> {
+        let path = checkpoint_path(&self.dir, sim.step);
+        let engine = sim.engine_state();
+        let s = &sim.state;
+        let (next_dt, _) = sim.stable_dt();
+        let header = vec![
+            ("Time", Value::F64(sim.time)),
+            ("Step", Value::U64(sim.step)),
+            ("NextDt", Value::F64(next_dt)),
+            ("DtInitial", Value::F64(schedule.dt_initial)),
+            ("EnergyInitial", Value::F64(schedule.energy_initial)),
+            ("NextOutput", Value::U64(schedule.next_output)),
+            ("SnapshotsWritten", Value::U64(schedule.snapshots)),
+            ("CheckpointIndex", Value::U64(schedule.checkpoints)),
+            ("MovedSinceSort", Value::F64(engine.moved_since_sort)),
+            ("ClampedEnergies", Value::U64(sim.clamps.energy)),
+            ("LowestClampedEnergy", Value::F64(sim.clamps.lowest_energy)),
+            ("Dimension", Value::U64(D as u64)),
+            ("Scheme", Value::Str(S::NAME.to_string())),
+            ("Kernel", Value::Str(workflow.config.kernel.kind.name().to_string())),
+            ("NumPart", Value::U64(s.len() as u64)),
+            ("Simulation", Value::Str(workflow.config.name.clone())),
+            ("RunId", Value::Str(self.run_id.clone())),
+            (
+                "ResumedFrom",
+                Value::Str(
+                    self.lineage
+                        .last()
+                        .and_then(|l| l.resumed_from.clone())
+                        .unwrap_or_default(),
+                ),
+            ),
+            ("OutputDir", Value::Str(self.output_dir.display().to_string())),
+            ("CodeVersion", Value::Str(env!("CARGO_PKG_VERSION").to_string())),
+            ("GitRevision", Value::Str(GIT_REVISION.to_string())),
+        ];
+        let mut particles = vec![
+            Field::u64("ParticleIDs", &s.id),
+            Field::u32("BodyID", &s.body),
+            Field::u32("MaterialID", &s.material),
+            Field::f64("Masses", &s.mass, 1),
+            Field::f64("Coordinates", s.pos.as_flattened(), D),
+            Field::f64("Velocities", s.vel.as_flattened(), D),
+            Field::f64("InternalEnergy", &s.u, 1),
+            Field::f64("Density", &s.rho, 1),
+            Field::f64("SmoothingLength", &s.h, 1),
+            Field::f64("Acceleration", s.acc.as_flattened(), D),
+            Field::f64("InternalEnergyRate", &s.du, 1),
+            Field::f64("DensityRate", &s.drho, 1),
+            Field::f64("PeakPressure", &s.peak_pressure, 1),
+        ];
+        particles.push(Field::f64("SignalVelocity", &engine.v_signal, 1));
+        let engine_fields = [Field::u32("TreeTopology", &engine.tree)];
+        let resolved = workflow.config.to_ron();
+        let lineage = lineage_to_ron(&self.lineage);
+        let content = CheckpointContent {
+            header: &header,
+            workflow_source: &workflow.source,
+            overrides: &workflow.overrides,
+            resolved_config: &resolved,
+            lineage: &lineage,
+            materials: &workflow.config.materials,
+            particles: &particles,
+            engine: &engine_fields,
+        };
+        io::write_checkpoint(&path, &content)?;
+        // Verified on disk before anything older goes.
+        io::read_checkpoint(&path)?;
+        self.last_written = Some((sim.step, path.clone()));
+        self.prune(sim.step);
+        Ok(path)
+    }
+
+    /// Keeps the newest `keep` checkpoints up to `step`; the one just
+    /// written always stays.
+    fn prune(&self, step: u64) {
+        let older: Vec<(u64, PathBuf)> = list(&self.dir).into_iter().filter(|(s, _)| *s <= step).collect();
+        for (_, p) in older.iter().skip(self.keep.max(1) as usize) {
+            if let Err(e) = fs::remove_file(p) {
+                tracing::warn!("cannot remove old checkpoint {}: {e}", p.display());
+            }
+        }
+    }
+}
+
+/// A checkpoint chosen to continue from.
+pub struct Found {
+    pub path: PathBuf,
+    pub checkpoint: Checkpoint,
+    /// Newer files that failed verification, with the reason.
+    pub damaged: Vec<(PathBuf, String)>,
+}
+
+/// The newest checkpoint that verifies: `target` is a checkpoint directory
+/// or one file. Damaged files are reported and skipped.
+pub fn newest_good(target: &Path) -> Result<Found, String> {
+    let candidates = if target.is_dir() {
+        let found = list(target);
+        if found.is_empty() {
+            return Err(format!("{} holds no checkpoint_<step>.h5 files", target.display()));
+        }
+        found.into_iter().map(|(_, p)| p).collect()
+    } else if target.exists() {
+        vec![target.to_path_buf()]
+    } else {
+        return Err(format!("{} does not exist", target.display()));
+    };
+    let mut damaged = Vec::new();
+    for path in candidates {
+        match io::read_checkpoint(&path) {
+            Ok(checkpoint) => {
+                return Ok(Found {
+                    path,
+                    checkpoint,
+                    damaged,
+                })
+            }
+            Err(e) => damaged.push((path, e.to_string())),
+        }
+    }
+    let report: Vec<String> = damaged.iter().map(|(_, e)| format!("  {e}")).collect();
+    Err(format!(
+        "no good checkpoint in {}:\n{}",
+        target.display(),
+        report.join("\n")
+    ))
+}
+
+/// Renames a damaged checkpoint to `<name>.damaged` so that later runs skip
+/// it without losing it.
+pub fn set_aside(path: &Path, suffix: &str) -> Result<PathBuf, std::io::Error> {
+    let mut name = path.as_os_str().to_owned();
+    name.push(format!(".{suffix}"));
+    let to = PathBuf::from(name);
+    fs::rename(path, &to)?;
+    Ok(to)
+}
+
+fn vectors<const D: usize>(c: &Checkpoint, name: &str) -> Result<Vec<[f64; D]>, String> {
+    match &c.particle_field(name)?.column {
+        OwnedColumn::F64 { data, width } if *width == D => {
+            Ok(data.chunks_exact(D).map(|v| std::array::from_fn(|a| v[a])).collect())
+        }
+        _ => Err(format!("particle field {name} is not f64 with {D} components")),
+    }
+}
+
+fn scalars(c: &Checkpoint, name: &str) -> Result<Vec<f64>, String> {
+    match &c.particle_field(name)?.column {
+        OwnedColumn::F64 { data, width: 1 } => Ok(data.clone()),
+        _ => Err(format!("particle field {name} is not f64 with 1 component")),
+    }
+}
+
+fn u32s(f: &io::OwnedField) -> Result<Vec<u32>, String> {
+    match &f.column {
+        OwnedColumn::U32(d) => Ok(d.clone()),
+        _ => Err(format!("field {} is not u32", f.name)),
+    }
+}
+
+/// The particle state, engine state and counters stored in `c`.
+pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, EngineState, Schedule, Clamps), String> {
+    let dim = c.u64("Dimension")?;
+    if dim != D as u64 {
+        return Err(format!("the checkpoint is {dim}D, the workflow {D}D"));
+    }
+    let ids = match &c.particle_field("ParticleIDs")?.column {
+        OwnedColumn::U64(d) => d.clone(),
+        _ => return Err("particle field ParticleIDs is not u64".into()),
+    };
+    let state = State {
+        id: ids,
+        body: u32s(c.particle_field("BodyID")?)?,
+        material: u32s(c.particle_field("MaterialID")?)?,
+        mass: scalars(c, "Masses")?,
+        pos: vectors(c, "Coordinates")?,
+        vel: vectors(c, "Velocities")?,
+        u: scalars(c, "InternalEnergy")?,
+        rho: scalars(c, "Density")?,
+        h: scalars(c, "SmoothingLength")?,
+        acc: vectors(c, "Acceleration")?,
+        du: scalars(c, "InternalEnergyRate")?,
+        drho: scalars(c, "DensityRate")?,
+        peak_pressure: scalars(c, "PeakPressure")?,
+    };
+    let engine = EngineState {
+        tree: u32s(c.engine_field("TreeTopology")?)?,
+        moved_since_sort: c.f64("MovedSinceSort")?,
+        v_signal: scalars(c, "SignalVelocity")?,
+    };
+    let schedule = Schedule {
+        next_output: c.u64("NextOutput")?,
+        snapshots: c.u64("SnapshotsWritten")?,
+        checkpoints: c.u64("CheckpointIndex")?,
+        dt_initial: c.f64("DtInitial")?,
+        energy_initial: c.f64("EnergyInitial")?,
+    };
+    let clamps = Clamps {
+        energy: c.u64("ClampedEnergies")?,
+        lowest_energy: c.f64("LowestClampedEnergy")?,
+    };
+    Ok((state, engine, schedule, clamps))
+}
