@@ -40,7 +40,7 @@ pub fn list(dir: &Path) -> Vec<(u64, PathBuf)> {
         .map(|e| e.path())
         .filter_map(|p| step_of(&p).map(|s| (s, p)))
         .collect();
-    found.sort_by(|a, b| b.0.cmp(&a.0));
+    found.sort_by_key(|f| std::cmp::Reverse(f.0));
     found
 }
 

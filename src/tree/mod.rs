@@ -157,7 +157,7 @@ impl<const D: usize> Tree<D> {
         if n == 0 {
             return Ok(Tree::default());
         }
-        if topology.is_empty() || topology.len() % 4 != 0 {
+        if topology.is_empty() || !topology.len().is_multiple_of(4) {
             return Err(format!("{} values do not make whole nodes", topology.len()));
         }
         let count = topology.len() / 4;
