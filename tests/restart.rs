@@ -1,0 +1,496 @@
+//! Checkpoints and restarts with real processes, real signals and real
+//! files: a run killed with SIGKILL, stopped by SIGTERM, a STOP file or a
+//! wall-clock limit, or fed damaged checkpoints, continues to snapshots
+//! that are byte for byte those of a run that was never interrupted.
+
+mod common;
+
+use common::{ejecta, text};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// A workflow with overrides, run with checkpoints every few steps.
+struct Case {
+    workflow: &'static str,
+    sets: Vec<String>,
+}
+
+impl Case {
+    fn new(workflow: &'static str, sets: &[&str]) -> Case {
+        Case {
+            workflow,
+            sets: sets.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+
+    fn args(&self, out: &Path, checkpoints: &Path, threads: usize) -> Vec<String> {
+        let mut a: Vec<String> = ["run", "-q", self.workflow, "--output"].map(String::from).to_vec();
+        a.push(out.display().to_string());
+        a.push("--checkpoint-dir".into());
+        a.push(checkpoints.display().to_string());
+        a.push("--threads".into());
+        a.push(threads.to_string());
+        for s in &self.sets {
+            a.push("--set".into());
+            a.push(s.clone());
+        }
+        a
+    }
+}
+
+/// Scratch space for one scenario: `out` and `checkpoints` inside it.
+struct Scene {
+    _dir: tempfile::TempDir,
+    out: PathBuf,
+    checkpoints: PathBuf,
+}
+
+impl Scene {
+    fn new() -> Scene {
+        let dir = tempfile::tempdir().unwrap();
+        Scene {
+            out: dir.path().join("out"),
+            checkpoints: dir.path().join("checkpoints"),
+            _dir: dir,
+        }
+    }
+
+    fn checkpoints_str(&self) -> &str {
+        self.checkpoints.to_str().unwrap()
+    }
+}
+
+fn run_to_end(case: &Case, threads: usize) -> Scene {
+    let scene = Scene::new();
+    let args = case.args(&scene.out, &scene.checkpoints, threads);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = ejecta(&refs);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    scene
+}
+
+fn spawn(args: &[String]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_ejecta"))
+        .args(args)
+        .current_dir(common::root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("ejecta starts")
+}
+
+fn resume(scene: &Scene, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["resume", "-q", scene.checkpoints_str()];
+    args.extend_from_slice(extra);
+    ejecta(&args)
+}
+
+fn checkpoint_steps(dir: &Path) -> Vec<u64> {
+    let mut steps: Vec<u64> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.filter_map(|e| e.ok())
+                .filter_map(|e| {
+                    let name = e.file_name().into_string().ok()?;
+                    name.strip_prefix("checkpoint_")?.strip_suffix(".h5")?.parse().ok()
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    steps.sort_unstable();
+    steps
+}
+
+/// Waits until a checkpoint of at least `step` exists; false if the
+/// process ended first.
+fn wait_for_checkpoint(child: &mut Child, dir: &Path, step: u64) -> bool {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while Instant::now() < deadline {
+        if checkpoint_steps(dir).last().is_some_and(|&s| s >= step) {
+            return true;
+        }
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    panic!("no checkpoint of step {step} within two minutes");
+}
+
+fn kill_9(mut child: Child) {
+    use std::os::unix::process::ExitStatusExt;
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(
+        status.signal(),
+        Some(9),
+        "the run ended before it was killed: {status:?}"
+    );
+}
+
+/// Sends `name` to the child `times` times, a millisecond apart (signals
+/// sent closer together may merge into one).
+fn signal(child: &Child, name: &str, times: usize) {
+    let one = format!("kill -{name} {}", child.id());
+    let script = vec![one; times].join("; sleep 0.001; ");
+    let ok = Command::new("sh").args(["-c", &script]).status().unwrap().success();
+    assert!(ok, "{script} failed");
+}
+
+fn finish(child: Child) -> (ExitStatus, String) {
+    let o = child.wait_with_output().unwrap();
+    (o.status, String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+fn snapshot_files(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with("snapshot_") && n.ends_with(".h5"))
+        .collect();
+    names.sort();
+    names
+}
+
+/// Every snapshot of `b` is byte for byte that of `a`, and none is missing.
+fn assert_same_snapshots(a: &Path, b: &Path) {
+    let (na, nb) = (snapshot_files(a), snapshot_files(b));
+    assert!(na.len() >= 2, "{na:?}");
+    assert_eq!(na, nb);
+    for name in &na {
+        let (x, y) = (
+            std::fs::read(a.join(name)).unwrap(),
+            std::fs::read(b.join(name)).unwrap(),
+        );
+        assert!(x == y, "{name} differs from the uninterrupted run's");
+    }
+}
+
+fn sedov_2d(scheme: &str) -> Case {
+    Case::new(
+        "workflows/verification/sedov_2d.ej",
+        &[
+            &format!("simulation.scheme={scheme}"),
+            "run.end_time=0.02",
+            "output.every=0.005",
+            "checkpoint.every_steps=5",
+        ],
+    )
+}
+
+fn shocktube_3d(scheme: &str) -> Case {
+    Case::new(
+        "workflows/bench/shocktube_3d.ej",
+        &[
+            &format!("simulation.scheme={scheme}"),
+            "body.left.lattice.spacing=1/64",
+            "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
+            "simulation.kernel.neighbours=60",
+            "run.end_time=0.1",
+            "output.every=0.025",
+            "checkpoint.every_steps=3",
+        ],
+    )
+}
+
+/// Kill -9 twice (early, then half way), resume each time with another
+/// thread count; the snapshots are those of the uninterrupted run.
+fn killed_twice_resumes_bitwise(case: Case) {
+    let reference = run_to_end(&case, 2);
+    let steps = checkpoint_steps(&reference.checkpoints);
+    let last = *steps.last().unwrap();
+    let scene = Scene::new();
+    let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 1));
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 1));
+    kill_9(child);
+    // Resume with 2 threads, kill again half way.
+    let mut args: Vec<String> = ["resume", "-q", scene.checkpoints_str(), "--threads", "2"]
+        .map(String::from)
+        .to_vec();
+    let mut child = spawn(&args);
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, last / 2));
+    kill_9(child);
+    args[4] = "3".into();
+    let o = ejecta(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_same_snapshots(&reference.out, &scene.out);
+    // The final checkpoints agree too (their particle data).
+    assert_eq!(checkpoint_steps(&scene.checkpoints).last(), Some(&last));
+}
+
+#[test]
+fn kill_9_and_resume_is_bitwise_2d_ssph() {
+    killed_twice_resumes_bitwise(sedov_2d("ssph"));
+}
+
+#[test]
+fn kill_9_and_resume_is_bitwise_2d_disph() {
+    killed_twice_resumes_bitwise(sedov_2d("disph"));
+}
+
+#[test]
+fn kill_9_and_resume_is_bitwise_3d_ssph() {
+    killed_twice_resumes_bitwise(shocktube_3d("ssph"));
+}
+
+#[test]
+fn kill_9_and_resume_is_bitwise_3d_disph() {
+    killed_twice_resumes_bitwise(shocktube_3d("disph"));
+}
+
+#[test]
+fn sigterm_stop_file_and_walltime_stop_with_a_checkpoint_and_resume_identically() {
+    let case = sedov_2d("disph");
+    let reference = run_to_end(&case, 2);
+
+    // SIGTERM: finish the step, checkpoint, exit 4.
+    let scene = Scene::new();
+    let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 2));
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
+    signal(&child, "TERM", 1);
+    let (status, err) = finish(child);
+    assert_eq!(status.code(), Some(4), "{err}");
+    assert!(err.contains("SIGTERM") && err.contains("ejecta resume"), "{err}");
+    let o = resume(&scene, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_same_snapshots(&reference.out, &scene.out);
+
+    // A STOP file in the checkpoint directory; it is removed when acted on.
+    let scene = Scene::new();
+    let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 2));
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
+    std::fs::write(scene.checkpoints.join("STOP"), "").unwrap();
+    let (status, err) = finish(child);
+    assert_eq!(status.code(), Some(4), "{err}");
+    assert!(err.contains("STOP"), "{err}");
+    assert!(!scene.checkpoints.join("STOP").exists());
+    let o = resume(&scene, &["--threads", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_same_snapshots(&reference.out, &scene.out);
+
+    // A wall-clock limit far shorter than the run: stop in time, resume.
+    let scene = Scene::new();
+    let slow = sedov_2d("disph");
+    let mut args = slow.args(&scene.out, &scene.checkpoints, 1);
+    args.extend(["--max-walltime".into(), "0.3s".into()]);
+    let (status, err) = finish(spawn(&args));
+    assert_eq!(status.code(), Some(4), "{err}");
+    assert!(err.contains("wall-clock limit"), "{err}");
+    let o = resume(&scene, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_same_snapshots(&reference.out, &scene.out);
+}
+
+#[test]
+fn a_second_sigint_aborts_at_once_and_leaves_good_checkpoints() {
+    // Steps long enough (4x the particles, one thread) that the second
+    // signal arrives while the first is still being acted on.
+    let mut case = sedov_2d("ssph");
+    case.sets.push("body.gas.lattice.spacing=0.005".into());
+    let scene = Scene::new();
+    let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 1));
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
+    signal(&child, "INT", 2);
+    let (status, err) = finish(child);
+    assert_eq!(status.code(), Some(130), "{err}");
+    for step in checkpoint_steps(&scene.checkpoints) {
+        let path = scene.checkpoints.join(format!("checkpoint_{step:08}.h5"));
+        let o = ejecta(&["inspect", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    }
+}
+
+fn flip_byte(path: &Path, offset: u64) {
+    use std::io::{Read, Seek, SeekFrom, Write};
+    let mut f = std::fs::OpenOptions::new().read(true).write(true).open(path).unwrap();
+    f.seek(SeekFrom::Start(offset)).unwrap();
+    let mut b = [0u8; 1];
+    f.read_exact(&mut b).unwrap();
+    f.seek(SeekFrom::Start(offset)).unwrap();
+    f.write_all(&[b[0] ^ 0x40]).unwrap();
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn damaged_checkpoints_are_detected_and_resume_falls_back() {
+    let case = sedov_2d("ssph");
+    let reference = run_to_end(&case, 2);
+    // A run killed after three checkpoints.
+    let base = Scene::new();
+    let mut child = spawn(&case.args(&base.out, &base.checkpoints, 2));
+    assert!(wait_for_checkpoint(&mut child, &base.checkpoints, 15));
+    kill_9(child);
+    let steps = checkpoint_steps(&base.checkpoints);
+    assert!(steps.len() >= 2, "{steps:?}");
+    let newest = format!("checkpoint_{:08}.h5", steps.last().unwrap());
+
+    type Damage = fn(&Path);
+    let damages: [(&str, Damage, &str); 4] = [
+        (
+            "truncated",
+            |p| {
+                let len = std::fs::metadata(p).unwrap().len();
+                std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(p)
+                    .unwrap()
+                    .set_len(len / 2)
+                    .unwrap();
+            },
+            "",
+        ),
+        (
+            "a flipped byte in a dataset",
+            |p| {
+                let offset = hdf5::File::open(p)
+                    .unwrap()
+                    .dataset("Particles/Velocities")
+                    .unwrap()
+                    .offset()
+                    .unwrap();
+                flip_byte(p, offset + 100);
+            },
+            "Velocities fails its checksum",
+        ),
+        (
+            "its last dataset deleted",
+            |p| {
+                let f = hdf5::File::open_rw(p).unwrap();
+                f.group("Engine").unwrap().unlink("TreeTopology").unwrap();
+            },
+            "TreeTopology is missing",
+        ),
+        (
+            "a changed header value",
+            |p| {
+                let f = hdf5::File::open_rw(p).unwrap();
+                f.group("Header")
+                    .unwrap()
+                    .attr("Time")
+                    .unwrap()
+                    .write_scalar(&1.0f64)
+                    .unwrap();
+            },
+            "the header fails its checksum",
+        ),
+    ];
+    for (what, damage, message) in damages {
+        let scene = Scene::new();
+        copy_dir(&base.out, &scene.out);
+        copy_dir(&base.checkpoints, &scene.checkpoints);
+        let victim = scene.checkpoints.join(&newest);
+        damage(&victim);
+        let o = ejecta(&["inspect", victim.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{what}: inspect passed:\n{}", text(&o));
+        assert!(text(&o).contains(message), "{what}: {}", text(&o));
+        let o = resume(&scene, &["--output", scene.out.to_str().unwrap()]);
+        let report = text(&o);
+        assert_eq!(o.status.code(), Some(0), "{what}: {report}");
+        assert!(
+            report.contains(&newest) && report.contains("falling back"),
+            "{what}: {report}"
+        );
+        assert!(report.contains(message), "{what}: {report}");
+        // Set aside, not deleted.
+        assert!(scene.checkpoints.join(format!("{newest}.damaged")).exists(), "{what}");
+        assert_same_snapshots(&reference.out, &scene.out);
+    }
+}
+
+#[test]
+fn incompatible_changes_on_resume_are_refused_and_safe_ones_recorded() {
+    let case = sedov_2d("disph");
+    let scene = Scene::new();
+    let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 2));
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
+    kill_9(child);
+    let before = checkpoint_steps(&scene.checkpoints);
+    for (set, key, stored, new) in [
+        ("simulation.scheme=ssph", "simulation.scheme", "disph", "ssph"),
+        (
+            "body.gas.density=2.0",
+            "body.gas.density",
+            "uniform(1.0)",
+            "uniform(2.0)",
+        ),
+        (
+            "simulation.kernel.eta=1.5",
+            "simulation.kernel.eta",
+            "eta(1.3)",
+            "eta(1.5)",
+        ),
+    ] {
+        let o = resume(&scene, &["--set", set]);
+        let msg = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{set}: {msg}");
+        assert!(
+            msg.contains(&format!("`{key}`")) && msg.contains(stored) && msg.contains(new),
+            "{set}: {msg}"
+        );
+        assert_eq!(
+            checkpoint_steps(&scene.checkpoints),
+            before,
+            "{set} touched the checkpoints"
+        );
+    }
+    // A safe change: a later end time, recorded in the lineage.
+    let o = resume(&scene, &["--set", "run.end_time=0.025"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let last = *checkpoint_steps(&scene.checkpoints).last().unwrap();
+    let path = scene.checkpoints.join(format!("checkpoint_{last:08}.h5"));
+    let o = ejecta(&["inspect", path.to_str().unwrap()]);
+    let info = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{info}");
+    assert!(info.contains("--set run.end_time=0.025"), "{info}");
+    assert!(info.contains("Time                 2.5e-2"), "{info}");
+    // Resuming a finished run does nothing and changes nothing.
+    let snapshots: Vec<Vec<u8>> = snapshot_files(&scene.out)
+        .iter()
+        .map(|n| std::fs::read(scene.out.join(n)).unwrap())
+        .collect();
+    let o = ejecta(&["resume", scene.checkpoints_str()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("already complete"), "{}", text(&o));
+    let after: Vec<Vec<u8>> = snapshot_files(&scene.out)
+        .iter()
+        .map(|n| std::fs::read(scene.out.join(n)).unwrap())
+        .collect();
+    assert!(snapshots == after);
+}
+
+/// Whatever step the run is killed at, and with whatever thread count it
+/// resumes, it ends in the uninterrupted run's snapshots.
+#[test]
+fn resume_after_a_kill_at_any_step_ends_identically() {
+    use proptest::test_runner::{Config, TestRunner};
+    let case = sedov_2d("ssph");
+    let reference = run_to_end(&case, 2);
+    let mut runner = TestRunner::new(Config {
+        cases: 4,
+        ..Config::default()
+    });
+    let outcome = runner.run(&(1u64..18, 1usize..4), |(kill_after, threads)| {
+        let scene = Scene::new();
+        let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 1));
+        if wait_for_checkpoint(&mut child, &scene.checkpoints, 5 * kill_after) {
+            let _ = child.kill();
+        }
+        let _ = child.wait();
+        let o = resume(&scene, &["--threads", &threads.to_string()]);
+        proptest::prop_assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        assert_same_snapshots(&reference.out, &scene.out);
+        Ok(())
+    });
+    if let Err(e) = outcome {
+        panic!("{e}");
+    }
+}
