@@ -71,8 +71,21 @@ fn run_to_end(case: &Case, threads: usize) -> Scene {
 }
 
 fn spawn(args: &[String]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_ejecta"))
-        .args(args)
+    spawn_via(&[], args)
+}
+
+/// `ejecta ARGS`, run through `wrapper` (e.g. `prlimit --fsize=N --`) when given.
+fn spawn_via(wrapper: &[&str], args: &[String]) -> Child {
+    let bin = env!("CARGO_BIN_EXE_ejecta");
+    let mut cmd = match wrapper.split_first() {
+        Some((program, rest)) => {
+            let mut c = Command::new(program);
+            c.args(rest).arg(bin);
+            c
+        }
+        None => Command::new(bin),
+    };
+    cmd.args(args)
         .current_dir(common::root())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -493,4 +506,120 @@ fn resume_after_a_kill_at_any_step_ends_identically() {
     if let Err(e) = outcome {
         panic!("{e}");
     }
+}
+
+/// A small tmpfs mounted for the test (needs root), unmounted on drop.
+struct Tmpfs(PathBuf);
+
+impl Tmpfs {
+    fn mount(path: &Path, size: &str) -> Option<Tmpfs> {
+        std::fs::create_dir_all(path).unwrap();
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(path)
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then(|| Tmpfs(path.to_path_buf()))
+    }
+
+    fn make_read_only(&self) -> bool {
+        Command::new("mount")
+            .args(["-o", "remount,ro"])
+            .arg(&self.0)
+            .status()
+            .is_ok_and(|s| s.success())
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg("-l").arg(&self.0).status();
+    }
+}
+
+/// Checks that the run stopped with exit 3 naming the checkpoint it could
+/// not write and `cause`, that the checkpoints written before are intact
+/// and no temporary file is left, and that a resume (writing its
+/// checkpoints elsewhere) still ends in the reference snapshots.
+fn assert_failed_cleanly(scene: &Scene, status: ExitStatus, err: &str, cause: &[&str], reference: &Scene) {
+    assert_eq!(status.code(), Some(3), "{err}");
+    assert!(err.contains("cannot write checkpoint"), "{err}");
+    assert!(
+        cause.iter().any(|c| err.contains(c)),
+        "expected one of {cause:?}: {err}"
+    );
+    let steps = checkpoint_steps(&scene.checkpoints);
+    assert!(!steps.is_empty(), "no checkpoint survived");
+    for step in &steps {
+        let path = scene.checkpoints.join(format!("checkpoint_{step:08}.h5"));
+        assert!(err.contains(&scene.checkpoints.display().to_string()), "{err}");
+        let o = ejecta(&["inspect", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    }
+    let leftovers: Vec<String> = std::fs::read_dir(&scene.checkpoints)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let elsewhere = scene.out.with_file_name("more-checkpoints");
+    let o = resume(scene, &["--checkpoint-dir", elsewhere.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_same_snapshots(&reference.out, &scene.out);
+}
+
+#[test]
+fn a_checkpoint_that_cannot_be_written_stops_the_run_and_keeps_the_good_ones() {
+    let case = sedov_2d("ssph");
+    let reference = run_to_end(&case, 2);
+
+    // A full disk: room for one checkpoint (1.4 MB), not two. Without root,
+    // the file size limit stands in: snapshots (1.2 MB) fit under it,
+    // checkpoints do not.
+    let scene = Scene::new();
+    let args = case.args(&scene.out, &scene.checkpoints, 2);
+    let mount = Tmpfs::mount(&scene.checkpoints, "2m");
+    let (child, cause): (Child, &[&str]) = match &mount {
+        Some(_) => (spawn(&args), &["No space left on device"]),
+        None => (
+            spawn_via(&["prlimit", "--fsize=1300000", "--"], &args),
+            &["File too large"],
+        ),
+    };
+    let (status, err) = finish(child);
+    if mount.is_some() {
+        assert_failed_cleanly(&scene, status, &err, cause, &reference);
+    } else {
+        // Under the size limit no checkpoint fits; the run still stops at
+        // the first one, with the cause, and leaves no partial file.
+        assert_eq!(status.code(), Some(3), "{err}");
+        assert!(
+            err.contains("cannot write checkpoint") && err.contains(cause[0]),
+            "{err}"
+        );
+        assert!(checkpoint_steps(&scene.checkpoints).is_empty());
+    }
+    drop(mount);
+
+    // A checkpoint directory that becomes read-only after the first checkpoint.
+    let scene = Scene::new();
+    let mount = Tmpfs::mount(&scene.checkpoints, "64m");
+    let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 2));
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
+    match &mount {
+        Some(m) => assert!(m.make_read_only(), "remount read-only failed"),
+        None => {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&scene.checkpoints, std::fs::Permissions::from_mode(0o555)).unwrap();
+        }
+    }
+    let (status, err) = finish(child);
+    assert_failed_cleanly(
+        &scene,
+        status,
+        &err,
+        &["Read-only file system", "Permission denied"],
+        &reference,
+    );
 }

@@ -118,12 +118,12 @@ impl Store {
         let fail = |e: std::io::Error| RunError::Io(IoError::new(Action::WriteCheckpoint, dir, IoErrorKind::Os(e)));
         fs::create_dir_all(dir).map_err(fail)?;
         let lock_path = dir.join(".lock");
-        let lock = fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .map_err(fail)?;
+        if !lock_path.exists() {
+            fs::File::create(&lock_path).map_err(fail)?;
+        }
+        // Locked through a read-only descriptor: nothing stays open for
+        // writing between checkpoints.
+        let lock = fs::File::open(&lock_path).map_err(fail)?;
         match lock.try_lock() {
             Ok(()) => {}
             Err(fs::TryLockError::WouldBlock) => {

@@ -90,6 +90,9 @@ pub enum RunError {
     /// A numerical failure, with the particle, quantity, step and time.
     Numerical(String),
     Io(IoError),
+    /// A checkpoint could not be written: the run stops rather than go on
+    /// without one.
+    Checkpoint(IoError),
     /// No checkpoint to continue from, or a change that a resume refuses.
     Resume(String),
     /// The workflow with the overrides given on resume does not validate.
@@ -103,6 +106,7 @@ impl fmt::Display for RunError {
             RunError::OutputInUse(m) => f.write_str(m),
             RunError::Numerical(m) => write!(f, "numerical failure: {m}"),
             RunError::Io(e) => write!(f, "{e}"),
+            RunError::Checkpoint(e) => write!(f, "{e}\nthe run stops here; the checkpoints written before are intact"),
             RunError::Resume(m) => write!(f, "cannot resume: {m}"),
             RunError::Invalid(m) => f.write_str(m),
         }
@@ -344,7 +348,10 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         |sim: &mut Simulation<D, K, S>, schedule: &mut Schedule, watch: &mut stop::Watch| -> Result<(), RunError> {
             let t = Instant::now();
             schedule.checkpoints += 1;
-            let path = store.write(sim, schedule, workflow)?;
+            let path = store.write(sim, schedule, workflow).map_err(|e| match e {
+                RunError::Io(io) => RunError::Checkpoint(io),
+                other => other,
+            })?;
             let cost = t.elapsed().as_secs_f64();
             sim.timings.checkpoint += cost;
             written += 1;

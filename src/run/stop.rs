@@ -1,6 +1,7 @@
 //! Requests to stop early with a checkpoint: SIGTERM, SIGINT and SIGUSR1
 //! (a second SIGINT aborts at once), a `STOP` file in the checkpoint
-//! directory, and a wall-clock limit.
+//! directory, and a wall-clock limit. SIGXFSZ is caught too, so that the
+//! file size limit surfaces as a write error.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -27,6 +28,10 @@ impl Interrupt {
         for sig in [SIGINT, SIGTERM, SIGUSR1] {
             signal_hook::flag::register_usize(sig, Arc::clone(&received), sig as usize)?;
         }
+        // A file over the size limit (ulimit -f) then fails its write with
+        // "File too large" rather than killing the process: the run reports
+        // it like a full disk.
+        signal_hook::flag::register(signal_hook::consts::SIGXFSZ, Arc::new(AtomicBool::new(false)))?;
         Ok(Interrupt(received))
     }
 
