@@ -23,9 +23,9 @@ use super::atomic::write_atomically;
 use super::error::{Action, IoError, IoErrorKind};
 use super::h5::{
     attr_scalar, attr_str, attr_str_array, create_file, open_file, ordered_group, read_attr_str, read_attr_strings,
-    write_column, CHECKSUM_ATTR,
+    CHECKSUM_ATTR,
 };
-use super::snapshot::{invalid, read_fields, write_materials, Column, Field, OwnedField};
+use super::snapshot::{invalid, read_fields, write_field, write_materials, Field, OwnedField};
 
 pub const FORMAT: &str = "ejecta-checkpoint";
 /// Raised whenever the layout or the meaning of a stored quantity changes.
@@ -172,13 +172,7 @@ fn write_hdf5(tmp: &Path, c: &CheckpointContent, rows: usize) -> Result<(), IoEr
     for (group, fields, rows) in [(PARTICLES, c.particles, Some(rows)), (ENGINE, c.engine, None)] {
         let g = ordered_group(&file, group)?;
         for f in fields {
-            let n = rows.unwrap_or(f.column.len() / f.column.width());
-            let sum = match f.column {
-                Column::F64 { data, width: 1 } => write_column(&g, f.name, &[n], data)?,
-                Column::F64 { data, width } => write_column(&g, f.name, &[n, width], data)?,
-                Column::U64(data) => write_column(&g, f.name, &[n], data)?,
-                Column::U32(data) => write_column(&g, f.name, &[n], data)?,
-            };
+            let sum = write_field(&g, f, rows.unwrap_or(f.column.len() / f.column.width()))?;
             listed.push(format!("{group}/{}", f.name));
             sums.push(sum);
         }

@@ -380,16 +380,21 @@ pub(crate) fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Re
 }
 
 fn write_particles(group: &Group, num_part: u64, fields: &[Field]) -> hdf5::Result<()> {
-    let n = num_part as usize;
     for f in fields {
-        match f.column {
-            Column::F64 { data, width: 1 } => write_column(group, f.name, &[n], data)?,
-            Column::F64 { data, width } => write_column(group, f.name, &[n, width], data)?,
-            Column::U64(data) => write_column(group, f.name, &[n], data)?,
-            Column::U32(data) => write_column(group, f.name, &[n], data)?,
-        };
+        write_field(group, f, num_part as usize)?;
     }
     Ok(())
+}
+
+/// One field as a `rows`-row dataset (N×width for wide f64 columns), with
+/// its checksum, which it returns.
+pub(crate) fn write_field(group: &Group, f: &Field, rows: usize) -> hdf5::Result<u32> {
+    match f.column {
+        Column::F64 { data, width: 1 } => write_column(group, f.name, &[rows], data),
+        Column::F64 { data, width } => write_column(group, f.name, &[rows, width], data),
+        Column::U64(data) => write_column(group, f.name, &[rows], data),
+        Column::U32(data) => write_column(group, f.name, &[rows], data),
+    }
 }
 
 /// Reads a snapshot written by `write_snapshot`. HDF5 file locking is off

@@ -614,3 +614,117 @@ fn yt_and_h5py_open_1d_2d_3d_snapshots() {
         );
     }
 }
+
+mod checkpoints {
+    use super::materials;
+    use crate::io::checkpoint::is_checkpoint;
+    use crate::io::{read_checkpoint, write_checkpoint, CheckpointContent, Field, IoErrorKind, OwnedColumn, Value};
+
+    fn write(path: &std::path::Path) {
+        let pos: Vec<f64> = (0..30).map(|i| i as f64 * 0.25).collect();
+        let ids: Vec<u64> = (0..10).rev().collect();
+        let u: Vec<f64> = (0..10).map(|i| 1.0 + i as f64).collect();
+        let tree: Vec<u32> = vec![0, 10, 0, 0];
+        let header = [
+            ("Time", Value::F64(0.1 + 0.2)),
+            ("Step", Value::U64(42)),
+            ("Scheme", Value::Str("disph".into())),
+        ];
+        let content = CheckpointContent {
+            header: &header,
+            workflow_source: "simulation \"x\" { }",
+            overrides: &["run.end_time=1".to_string()],
+            resolved_config: "(name: \"x\")",
+            lineage: "[]",
+            materials: &materials(),
+            particles: &[
+                Field::u64("ParticleIDs", &ids),
+                Field::f64("Coordinates", &pos, 3),
+                Field::f64("InternalEnergy", &u, 1),
+            ],
+            engine: &[Field::u32("TreeTopology", &tree)],
+        };
+        write_checkpoint(path, &content).unwrap();
+    }
+
+    #[test]
+    fn round_trip_keeps_every_bit_and_the_header() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoint_00000042.h5");
+        write(&path);
+        assert!(is_checkpoint(&path));
+        let c = read_checkpoint(&path).unwrap();
+        assert_eq!(c.f64("Time").unwrap().to_bits(), (0.1f64 + 0.2).to_bits());
+        assert_eq!(c.u64("Step"), Ok(42));
+        assert_eq!(c.str("Scheme"), Ok("disph"));
+        assert_eq!(c.overrides, ["run.end_time=1"]);
+        assert_eq!(c.workflow_source, "simulation \"x\" { }");
+        let coords = c.particle_field("Coordinates").unwrap();
+        assert_eq!(
+            coords.column,
+            OwnedColumn::F64 {
+                data: (0..30).map(|i| i as f64 * 0.25).collect(),
+                width: 3
+            }
+        );
+        assert_eq!(
+            c.engine_field("TreeTopology").unwrap().column,
+            OwnedColumn::U32(vec![0, 10, 0, 0])
+        );
+        assert!(c.f64("Step").is_err() && c.u64("Missing").is_err());
+    }
+
+    #[test]
+    fn every_kind_of_damage_is_detected() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.h5");
+        let damaged = |f: &dyn Fn(&std::path::Path), expect: &str| {
+            write(&path);
+            f(&path);
+            let e = read_checkpoint(&path).unwrap_err();
+            assert!(matches!(e.kind(), IoErrorKind::Damaged(_)), "{e}");
+            assert!(e.to_string().contains(expect), "{e}");
+        };
+        damaged(
+            &|p| {
+                let f = hdf5::File::open_rw(p).unwrap();
+                f.dataset("Particles/InternalEnergy")
+                    .unwrap()
+                    .write_raw(&[9.0f64; 10])
+                    .unwrap();
+            },
+            "InternalEnergy fails its checksum",
+        );
+        damaged(
+            &|p| {
+                let f = hdf5::File::open_rw(p).unwrap();
+                f.group("Provenance")
+                    .unwrap()
+                    .attr("Overrides")
+                    .unwrap()
+                    .write_raw(&[hdf5::types::FixedAscii::<14>::from_ascii(b"run.end_time=2").unwrap()])
+                    .unwrap();
+            },
+            "the header fails its checksum",
+        );
+        damaged(
+            &|p| {
+                let f = hdf5::File::open_rw(p).unwrap();
+                f.group("Particles").unwrap().unlink("Coordinates").unwrap();
+            },
+            "Particles/Coordinates is missing",
+        );
+        damaged(
+            &|p| {
+                let len = std::fs::metadata(p).unwrap().len();
+                std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(p)
+                    .unwrap()
+                    .set_len(len - 200)
+                    .unwrap();
+            },
+            "",
+        );
+    }
+}

@@ -515,6 +515,52 @@ mod tests {
     }
 
     #[test]
+    fn a_stored_topology_gives_the_same_tree_and_bad_ones_are_refused() {
+        let n = 400;
+        let pos: Vec<[f64; 2]> = (0..n)
+            .map(|i| [(i % 20) as f64 * 0.05, (i / 20) as f64 * 0.05])
+            .collect();
+        let ids: Vec<u64> = (0..n as u64).collect();
+        let order = morton_order(&pos, &ids);
+        let sorted: Vec<[f64; 2]> = order.iter().map(|&i| pos[i as usize]).collect();
+        let built = Tree::build(&sorted);
+        // Moved since the sort: a rebuild would differ, the stored one must not.
+        let moved: Vec<[f64; 2]> = sorted.iter().map(|x| [x[0] + 0.3 * x[1] * x[1], x[1]]).collect();
+        let mut restored = Tree::from_topology(&built.topology(), n).unwrap();
+        assert_eq!(restored.topology(), built.topology());
+        assert_eq!((&restored.leaves, &restored.groups), (&built.leaves, &built.groups));
+        let r = vec![0.08; n];
+        let mut original = built.clone();
+        original.refresh(&moved, &r);
+        restored.refresh(&moved, &r);
+        let space = Space::<2>::open();
+        let (a, b) = (
+            original.neighbours(&space, &moved, &r),
+            restored.neighbours(&space, &moved, &r),
+        );
+        for i in 0..n {
+            assert_eq!(a.of(i), b.of(i));
+        }
+        let good = built.topology();
+        let mut bad_root = good.clone();
+        bad_root[1] -= 1;
+        let mut cycle = good.clone();
+        cycle[4 + 2] = 0;
+        cycle[4 + 3] = 1;
+        let mut gap = good.clone();
+        gap[4] += 1;
+        for (what, t, n) in [
+            ("wrong count", &good[..good.len() - 1], n),
+            ("root short", &bad_root[..], n),
+            ("cycle", &cycle[..], n),
+            ("children with a gap", &gap[..], n),
+            ("other particle count", &good[..], n + 1),
+        ] {
+            assert!(Tree::<2>::from_topology(t, n).is_err(), "{what} accepted");
+        }
+    }
+
+    #[test]
     fn neighbour_lists_match_brute_force_open_and_periodic() {
         check(Space::<1>::open(), 300, 1);
         check(Space::<2>::open(), 500, 2);
