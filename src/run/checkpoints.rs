@@ -57,6 +57,8 @@ pub struct Schedule {
     pub dt_initial: f64,
     /// Total energy at t = 0 (the energy error is relative to it).
     pub energy_initial: f64,
+    /// The length of the last step taken (0 before the first).
+    pub last_dt: f64,
 }
 
 /// One run in the history that led to a checkpoint.
@@ -162,6 +164,7 @@ impl Store {
         let header = vec![
             ("Time", Value::F64(sim.time)),
             ("Step", Value::U64(sim.step)),
+            ("Dt", Value::F64(schedule.last_dt)),
             ("NextDt", Value::F64(next_dt)),
             ("DtInitial", Value::F64(schedule.dt_initial)),
             ("EnergyInitial", Value::F64(schedule.energy_initial)),
@@ -351,6 +354,7 @@ pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, Engin
         checkpoints: c.u64("CheckpointIndex")?,
         dt_initial: c.f64("DtInitial")?,
         energy_initial: c.f64("EnergyInitial")?,
+        last_dt: c.f64("Dt")?,
     };
     let clamps = Clamps {
         energy: c.u64("ClampedEnergies")?,

@@ -326,6 +326,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
                 checkpoints: 0,
                 dt_initial: sim.stable_dt().0,
                 energy_initial: energy(&sim),
+                last_dt: 0.0,
             };
             (sim, schedule)
         }
@@ -397,6 +398,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         if landing {
             sim.time = target;
         }
+        schedule.last_dt = dt;
         let due = match c.output.cadence {
             OutputCadence::Time(every) => sim.time >= schedule.next_output as f64 * every,
             OutputCadence::Steps(k) => sim.step % k == 0,
