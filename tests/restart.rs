@@ -141,11 +141,11 @@ fn kill_9(mut child: Child) {
     );
 }
 
-/// Sends `name` to the child `times` times, a millisecond apart (signals
-/// sent closer together may merge into one).
-fn signal(child: &Child, name: &str, times: usize) {
+/// Sends `name` to the child `times` times, `gap` seconds apart (signals
+/// sent closer together than the process runs may merge into one).
+fn signal(child: &Child, name: &str, times: usize, gap: &str) {
     let one = format!("kill -{name} {}", child.id());
-    let script = vec![one; times].join("; sleep 0.001; ");
+    let script = vec![one; times].join(&format!("; sleep {gap}; "));
     let ok = Command::new("sh").args(["-c", &script]).status().unwrap().success();
     assert!(ok, "{script} failed");
 }
@@ -260,7 +260,7 @@ fn sigterm_stop_file_and_walltime_stop_with_a_checkpoint_and_resume_identically(
     let scene = Scene::new();
     let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 2));
     assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
-    signal(&child, "TERM", 1);
+    signal(&child, "TERM", 1, "0");
     let (status, err) = finish(child);
     assert_eq!(status.code(), Some(4), "{err}");
     assert!(err.contains("SIGTERM") && err.contains("ejecta resume"), "{err}");
@@ -296,14 +296,15 @@ fn sigterm_stop_file_and_walltime_stop_with_a_checkpoint_and_resume_identically(
 
 #[test]
 fn a_second_sigint_aborts_at_once_and_leaves_good_checkpoints() {
-    // Steps long enough (4x the particles, one thread) that the second
-    // signal arrives while the first is still being acted on.
+    // Steps (and the checkpoint after the first SIGINT) far longer than the
+    // 50 ms between the two signals: 160 000 particles on one thread.
     let mut case = sedov_2d("ssph");
-    case.sets.push("body.gas.lattice.spacing=0.005".into());
+    case.sets.push("body.gas.lattice.spacing=0.0025".into());
+    case.sets.push("checkpoint.every_steps=1".into());
     let scene = Scene::new();
     let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 1));
-    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
-    signal(&child, "INT", 2);
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 1));
+    signal(&child, "INT", 2, "0.05");
     let (status, err) = finish(child);
     assert_eq!(status.code(), Some(130), "{err}");
     for step in checkpoint_steps(&scene.checkpoints) {
@@ -523,12 +524,21 @@ impl Tmpfs {
         ok.then(|| Tmpfs(path.to_path_buf()))
     }
 
+    /// Remounts read-only; retried while a checkpoint being written keeps
+    /// the file system busy.
     fn make_read_only(&self) -> bool {
-        Command::new("mount")
-            .args(["-o", "remount,ro"])
-            .arg(&self.0)
-            .status()
-            .is_ok_and(|s| s.success())
+        (0..200).any(|_| {
+            let ok = Command::new("mount")
+                .args(["-o", "remount,ro"])
+                .arg(&self.0)
+                .stderr(Stdio::null())
+                .status()
+                .is_ok_and(|s| s.success());
+            if !ok {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            ok
+        })
     }
 }
 
