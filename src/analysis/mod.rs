@@ -6,11 +6,13 @@
 //! - [`sedov`]: Sedov–Taylor self-similar solution, `ξ0`, measured shock radius;
 //! - [`kh`]: Kelvin–Helmholtz mode amplitude and linear growth rate;
 //! - [`hydrostatic`]: square-test pressure scatter and shape error;
-//! - [`gresho`]: Gresho–Chan vortex.
+//! - [`gresho`]: Gresho–Chan vortex;
+//! - [`impact`]: peak shock pressure (P_cc, n), crater, ejecta and energy of impacts.
 
 pub mod errors;
 pub mod gresho;
 pub mod hydrostatic;
+pub mod impact;
 pub mod kh;
 pub mod riemann;
 pub mod sedov;

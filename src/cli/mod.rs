@@ -1,5 +1,6 @@
 //! The `ejecta` command line.
 
+mod analyze;
 mod duration;
 mod inspect;
 mod logging;
@@ -88,6 +89,12 @@ enum Command {
         /// A snapshot or checkpoint file.
         file: PathBuf,
     },
+    /// Impact diagnostics of a run (peak pressure P_cc and n, crater, ejecta,
+    /// energy), written as CSV and a Markdown report into its directory.
+    Analyze {
+        /// A run's snapshot directory.
+        dir: PathBuf,
+    },
 }
 
 #[derive(Args, Debug)]
@@ -162,6 +169,7 @@ fn dispatch(command: Command) -> u8 {
         }
         Command::Resume { target, set, run } => execute(&run, |options| crate::run::resume(&target, &set, options)),
         Command::Inspect { file } => inspect::inspect(&file),
+        Command::Analyze { dir } => analyze::analyze(&dir),
     }
 }
 

@@ -3,7 +3,10 @@
 //!   forces at x_{n+1} with the predicted v_n + a_n Δt (and u, ρ alike),
 //!   v_{n+1} = v_{n+½} + a_{n+1} Δt/2.
 //! The time step is the CFL condition on the signal velocity,
-//! Δt = C H_i / v_sig,i, and an acceleration limit Δt = C √(H_i/|a_i|).
+//! Δt = C H_i / v_sig,i, an acceleration limit Δt = C √(H_i/|a_i|), and a
+//! volume-change limit Δt = 1/(2|∇·v_i|): in violent expansion (a splash,
+//! spall) the signal velocity falls while ∇·v does not, and without it the
+//! evolved or predicted density of a particle can overshoot below zero.
 
 use crate::sph::particles::{Derived, State};
 use crate::tree::space::dot;
@@ -53,6 +56,9 @@ pub fn predict<const D: usize>(s: &State<D>, d: &mut Derived<D>, half_dt: f64, e
     }
 }
 
+/// Largest relative volume change |∇·v| Δt allowed in one step.
+const MAX_VOLUME_CHANGE: f64 = 0.5;
+
 /// The largest stable step and the particle that sets it.
 pub fn timestep<const D: usize>(
     s: &State<D>,
@@ -71,6 +77,10 @@ pub fn timestep<const D: usize>(
             let a = dot(&s.acc[i], &s.acc[i]).sqrt();
             if a > 0.0 {
                 dt = dt.min(cfl * (hs / a).sqrt());
+            }
+            let div = d.div_v[i].abs();
+            if div > 0.0 {
+                dt = dt.min(MAX_VOLUME_CHANGE / div);
             }
             (dt, i)
         })

@@ -12,6 +12,7 @@ pub mod xdmf;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use atomic::write_text_atomically;
 pub use checkpoint::{read_checkpoint, write_checkpoint, Checkpoint, CheckpointContent, Value};
 pub use error::{IoError, IoErrorKind};
 pub use snapshot::{

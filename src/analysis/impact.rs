@@ -1,0 +1,263 @@
+//! Impact diagnostics (physics.md §1.1, Pierazzo et al. 2008): the peak
+//! shock pressure below the impact point, its contact mean P_cc and decay
+//! exponent n, crater depth and radius, ejected mass and the energy budget.
+//! Plain functions on snapshots; the scene's geometry comes from the
+//! resolved configuration stored in them.
+
+use crate::config::{Config, Profile, Region};
+use crate::io::Snapshot;
+
+/// The geometry of a vertical impact: a spherical projectile moving down
+/// (along the last axis) onto a target whose top surface is flat.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub dimensions: usize,
+    /// Projectile centre at t = 0 (3 components, unused ones 0).
+    pub center: [f64; 3],
+    /// Projectile radius a (m).
+    pub radius: f64,
+    /// Height of the target's top surface (m).
+    pub surface: f64,
+    /// Target lattice spacing along the horizontal axes (m).
+    pub spacing: f64,
+    pub projectile: u32,
+    pub target: u32,
+    /// Reference density per material (kg/m³), NaN where the EOS has none.
+    pub rho0: Vec<f64>,
+}
+
+impl Scene {
+    /// The projectile is the moving sphere; the target the body with a
+    /// flat top (a box or a half-space with an upward normal).
+    pub fn from_config(c: &Config) -> Result<Scene, String> {
+        let d = c.dimensions;
+        let moving = |b: &crate::config::Body| {
+            b.velocity
+                .iter()
+                .any(|v| !matches!(v, Profile::Uniform(x) if *x == 0.0))
+        };
+        let (pi, projectile) = c
+            .bodies
+            .iter()
+            .enumerate()
+            .find(|(_, b)| matches!(b.region, Region::Sphere { .. }) && moving(b))
+            .ok_or("the scene has no moving spherical projectile")?;
+        let Region::Sphere { center, radius } = &projectile.region else {
+            unreachable!("matched a sphere above")
+        };
+        let (ti, target, surface) = c
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != pi)
+            .find_map(|(i, b)| match &b.region {
+                Region::Box { max, .. } => Some((i, b, max[d - 1])),
+                Region::Halfspace { point, normal }
+                    if normal[d - 1] > 0.0 && normal[..d - 1].iter().all(|x| *x == 0.0) =>
+                {
+                    Some((i, b, point[d - 1]))
+                }
+                _ => None,
+            })
+            .ok_or("the scene has no target with a flat top (a box, or a half-space with an upward normal)")?;
+        let mut c3 = [0.0; 3];
+        c3[..d].copy_from_slice(&center[..d]);
+        Ok(Scene {
+            dimensions: d,
+            center: c3,
+            radius: *radius,
+            surface,
+            spacing: target.lattice.spacing[0],
+            projectile: pi as u32,
+            target: ti as u32,
+            rho0: c
+                .materials
+                .iter()
+                .map(|m| m.eos.reference_density().unwrap_or(f64::NAN))
+                .collect(),
+        })
+    }
+
+    /// Distance from the vertical axis through the impact point.
+    fn off_axis(&self, x: &[f64]) -> f64 {
+        (0..self.dimensions - 1)
+            .map(|a| (x[a] - self.center[a]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    fn height(&self, x: &[f64]) -> f64 {
+        x[self.dimensions - 1]
+    }
+}
+
+fn f64s<'a>(s: &'a Snapshot, name: &str) -> Result<&'a [f64], String> {
+    s.f64_field(name)
+        .map(|(d, _)| d)
+        .ok_or_else(|| format!("the snapshot has no {name} field"))
+}
+
+fn u32s<'a>(s: &'a Snapshot, name: &str) -> Result<&'a [u32], String> {
+    s.u32_field(name)
+        .ok_or_else(|| format!("the snapshot has no {name} field"))
+}
+
+/// Peak pressure of the target's tracer particles on the axis (the column
+/// within one lattice spacing of it), against their initial depth d below
+/// the surface in units of a. Sorted by depth.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PeakProfile {
+    pub depth_over_a: Vec<f64>,
+    /// Pa.
+    pub peak: Vec<f64>,
+}
+
+/// `initial` is the snapshot at t = 0 (tracer depths), `last` any later one
+/// (peak pressures are maxima over the run so far). Snapshots are in id
+/// order, so rows match.
+pub fn peak_profile(scene: &Scene, initial: &Snapshot, last: &Snapshot) -> Result<PeakProfile, String> {
+    let x0 = f64s(initial, "Coordinates")?;
+    let body = u32s(initial, "BodyID")?;
+    let peak = f64s(last, "PeakPressure")?;
+    if peak.len() != body.len() {
+        return Err("the snapshots hold different particles".into());
+    }
+    let mut rows: Vec<(f64, f64)> = (0..body.len())
+        .filter(|&i| body[i] == scene.target && scene.off_axis(&x0[3 * i..3 * i + 3]) < scene.spacing)
+        .map(|i| {
+            (
+                (scene.surface - scene.height(&x0[3 * i..3 * i + 3])) / scene.radius,
+                peak[i],
+            )
+        })
+        .collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(PeakProfile {
+        depth_over_a: rows.iter().map(|r| r.0).collect(),
+        peak: rows.iter().map(|r| r.1).collect(),
+    })
+}
+
+impl PeakProfile {
+    /// Mean peak pressure over d/a in [0, `upto`] (Pierazzo's P_cc: 0.6 at
+    /// 5 km/s, 1.2 at 20 km/s).
+    pub fn contact_mean(&self, upto: f64) -> Option<f64> {
+        let v: Vec<f64> = self
+            .depth_over_a
+            .iter()
+            .zip(&self.peak)
+            .filter(|(d, _)| (0.0..=upto).contains(*d))
+            .map(|(_, p)| *p)
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    }
+
+    /// The decay exponent n of P ∝ d^-n, a least-squares fit of ln P on
+    /// ln d over d/a in [lo, hi], with the number of points used; `None`
+    /// with fewer than 3 shocked tracers there.
+    pub fn decay_exponent(&self, lo: f64, hi: f64) -> Option<(f64, usize)> {
+        let pts: Vec<(f64, f64)> = self
+            .depth_over_a
+            .iter()
+            .zip(&self.peak)
+            .filter(|(d, p)| (lo..=hi).contains(*d) && **p > 0.0)
+            .map(|(d, p)| (d.ln(), p.ln()))
+            .collect();
+        if pts.len() < 3 {
+            return None;
+        }
+        let n = pts.len() as f64;
+        let (mx, my) = (
+            pts.iter().map(|p| p.0).sum::<f64>() / n,
+            pts.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        (sxx > 0.0).then(|| (-sxy / sxx, pts.len()))
+    }
+}
+
+/// Whole-scene quantities at one time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub time: f64,
+    /// J (per unit length in 2D).
+    pub kinetic: f64,
+    pub internal: f64,
+    /// Target mass above the pre-impact surface moving upward (kg; per
+    /// unit length in 2D).
+    pub ejected_mass: f64,
+    /// Depth of the cavity floor on the axis below the pre-impact surface:
+    /// the top of the material (any body) at or above half its reference
+    /// density in the axis column, 0 before it sinks below the surface (m).
+    pub crater_depth: f64,
+    /// Half-width of the cavity at the pre-impact surface: the nearest
+    /// such material to the axis within one spacing below the surface (m).
+    pub crater_radius: f64,
+}
+
+pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
+    let x = f64s(s, "Coordinates")?;
+    let v = f64s(s, "Velocities")?;
+    let m = f64s(s, "Masses")?;
+    let u = f64s(s, "InternalEnergy")?;
+    let rho = f64s(s, "Density")?;
+    let body = u32s(s, "BodyID")?;
+    let mat = u32s(s, "MaterialID")?;
+    let up = scene.dimensions - 1;
+    let (mut kinetic, mut internal, mut ejected) = (0.0, 0.0, 0.0);
+    let mut top = f64::NEG_INFINITY;
+    let mut radius = f64::INFINITY;
+    for i in 0..m.len() {
+        let xi = &x[3 * i..3 * i + 3];
+        let vi = &v[3 * i..3 * i + 3];
+        kinetic += 0.5 * m[i] * vi.iter().map(|c| c * c).sum::<f64>();
+        internal += m[i] * u[i];
+        let h = scene.height(xi) - scene.surface;
+        if body[i] == scene.target && h > 0.0 && vi[up] > 0.0 {
+            ejected += m[i];
+        }
+        let rho0 = scene.rho0.get(mat[i] as usize).copied().unwrap_or(f64::NAN);
+        // Materials without a reference density (gases) always count.
+        let dense = rho0.is_nan() || rho[i] >= 0.5 * rho0;
+        if !dense {
+            continue;
+        }
+        let r = scene.off_axis(xi);
+        if r < 1.5 * scene.spacing {
+            top = top.max(h);
+        }
+        if (-scene.spacing..=0.0).contains(&h) {
+            radius = radius.min(r);
+        }
+    }
+    Ok(Frame {
+        time: s.header.time,
+        kinetic,
+        internal,
+        ejected_mass: ejected,
+        crater_depth: if top.is_finite() { (-top).max(0.0) } else { 0.0 },
+        crater_radius: if radius.is_finite() { radius } else { 0.0 },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PeakProfile;
+
+    #[test]
+    fn contact_mean_and_decay_exponent_of_a_power_law() {
+        let depth: Vec<f64> = (1..=120).map(|k| k as f64 * 0.1).collect();
+        // Flat at 40 GPa to d/a = 1, then P ∝ d^-1.3.
+        let peak: Vec<f64> = depth.iter().map(|&d: &f64| 40e9 * d.max(1.0).powf(-1.3)).collect();
+        let p = PeakProfile {
+            depth_over_a: depth,
+            peak,
+        };
+        assert_eq!(p.contact_mean(0.6), Some(40e9));
+        let (n, used) = p.decay_exponent(4.0, 10.0).unwrap();
+        assert!((n - 1.3).abs() < 1e-12, "{n}");
+        assert_eq!(used, 61);
+        assert_eq!(p.decay_exponent(20.0, 30.0), None);
+    }
+}

@@ -1,0 +1,149 @@
+//! `ejecta analyze RUN_DIR`: impact diagnostics over a run's snapshots,
+//! written as CSV and a Markdown report into the run directory.
+
+use super::{exit, out};
+use crate::analysis::impact::{self, Frame, PeakProfile, Scene};
+use crate::config::Config;
+use crate::io::{self, read_snapshot};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// Pierazzo et al. (2008): P_cc over d/a = 0–0.6, n over d/a = 4–10.
+const CONTACT_DEPTH: f64 = 0.6;
+const DECAY_RANGE: (f64, f64) = (4.0, 10.0);
+
+pub fn analyze(dir: &Path) -> u8 {
+    match report(dir) {
+        Ok(text) => {
+            out(&text);
+            exit::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            exit::INVALID_INPUT
+        }
+    }
+}
+
+fn snapshots(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("snapshot_") && n.ends_with(".h5"))
+        })
+        .collect();
+    found.sort();
+    if found.len() < 2 {
+        return Err(format!("{} holds fewer than two snapshots", dir.display()));
+    }
+    Ok(found)
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    io::write_text_atomically(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+fn report(dir: &Path) -> Result<String, String> {
+    let paths = snapshots(dir)?;
+    let read = |p: &Path| read_snapshot(p).map_err(|e| e.to_string());
+    let first = read(&paths[0])?;
+    let config = Config::from_ron(&first.resolved_config).map_err(|e| format!("{}: {e}", paths[0].display()))?;
+    let scene = Scene::from_config(&config).map_err(|e| format!("{}: {e}", config.name))?;
+    let mut frames: Vec<Frame> = Vec::with_capacity(paths.len());
+    let mut last = None;
+    for p in &paths {
+        let s = read(p)?;
+        frames.push(impact::frame(&scene, &s).map_err(|e| format!("{}: {e}", p.display()))?);
+        last = Some(s);
+    }
+    let last = last.ok_or("no snapshots")?;
+    let profile = impact::peak_profile(&scene, &first, &last)?;
+
+    let mut csv = String::from("time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m\n");
+    for f in &frames {
+        let _ = writeln!(
+            csv,
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            f.time,
+            f.kinetic,
+            f.internal,
+            f.kinetic + f.internal,
+            f.ejected_mass,
+            f.crater_depth,
+            f.crater_radius
+        );
+    }
+    write(&dir.join("impact_frames.csv"), &csv)?;
+    let mut csv = String::from("depth_over_a,peak_pressure_Pa\n");
+    for (d, p) in profile.depth_over_a.iter().zip(&profile.peak) {
+        let _ = writeln!(csv, "{d:e},{p:e}");
+    }
+    write(&dir.join("impact_peak_pressure.csv"), &csv)?;
+    let text = markdown(&config, &scene, &frames, &profile, last.header.time);
+    write(&dir.join("impact_report.md"), &text)?;
+    Ok(text)
+}
+
+fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProfile, t_end: f64) -> String {
+    let mut t = String::new();
+    let first = frames[0];
+    let last = frames[frames.len() - 1];
+    let e0 = first.kinetic + first.internal;
+    let e1 = last.kinetic + last.internal;
+    let scheme = match &config.scheme {
+        crate::config::Scheme::Ssph { .. } => "ssph",
+        crate::config::Scheme::Disph { .. } => "disph",
+    };
+    let _ = writeln!(t, "# Impact diagnostics: {}\n", config.name);
+    let _ = writeln!(
+        t,
+        "{}D, {scheme}, projectile radius a = {:e} m, {:.1} cells per projectile radius, to t = {:e} s.\n",
+        scene.dimensions,
+        scene.radius,
+        scene.radius / scene.spacing,
+        t_end
+    );
+    let _ = writeln!(t, "| quantity | value |\n|---|---|");
+    match profile.contact_mean(CONTACT_DEPTH) {
+        Some(p) => {
+            let _ = writeln!(
+                t,
+                "| P_cc (mean peak pressure, d/a = 0–{CONTACT_DEPTH}) | {:.2} GPa |",
+                p / 1e9
+            );
+        }
+        None => {
+            let _ = writeln!(t, "| P_cc | no tracer within d/a = 0–{CONTACT_DEPTH} |");
+        }
+    }
+    let (lo, hi) = DECAY_RANGE;
+    match profile.decay_exponent(lo, hi) {
+        Some((n, k)) => {
+            let _ = writeln!(t, "| n (P ∝ d^-n, d/a = {lo}–{hi}) | {n:.3} ({k} tracers) |");
+        }
+        None => {
+            let _ = writeln!(
+                t,
+                "| n | fewer than 3 shocked tracers within d/a = {lo}–{hi} (run longer or deeper) |"
+            );
+        }
+    }
+    let _ = writeln!(t, "| tracers on the axis | {} |", profile.peak.len());
+    let _ = writeln!(t, "| crater depth at the end | {:.4e} m |", last.crater_depth);
+    let _ = writeln!(t, "| crater radius at the end | {:.4e} m |", last.crater_radius);
+    let _ = writeln!(t, "| ejected mass at the end | {:.4e} kg |", last.ejected_mass);
+    let _ = writeln!(
+        t,
+        "| total energy, start → end | {e0:.6e} → {e1:.6e} J (error {:.2e}) |",
+        (e1 - e0) / e0.abs().max(f64::MIN_POSITIVE)
+    );
+    let _ = writeln!(
+        t,
+        "\nPer snapshot: `impact_frames.csv`; peak pressure of the axis tracers against d/a: \
+         `impact_peak_pressure.csv`. Definitions: docs/impacts.md."
+    );
+    t
+}
