@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs the system packages ejecta needs: MPICH, HDF5 (serial and MPICH
-# builds), libclang (bindgen for mpi-sys) and pkg-config. Idempotent: packages
+# builds), libclang (bindgen for mpi-sys), pkg-config, and the DejaVu font
+# that `ejecta render` labels pictures with. Idempotent: packages
 # already present are not reinstalled. Run as root, or as a user with sudo.
 set -euo pipefail
 
-packages=(pkg-config libclang-dev mpich libmpich-dev libhdf5-dev libhdf5-mpich-dev hdf5-tools)
+packages=(pkg-config libclang-dev mpich libmpich-dev libhdf5-dev libhdf5-mpich-dev hdf5-tools fonts-dejavu-core)
 
 missing=()
 for p in "${packages[@]}"; do

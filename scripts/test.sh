@@ -9,6 +9,7 @@ need_setup=0
 command -v mpicc >/dev/null 2>&1 || need_setup=1
 pkg-config --exists hdf5 2>/dev/null || need_setup=1
 cargo nextest --version >/dev/null 2>&1 || need_setup=1
+[ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] || need_setup=1
 if [ "$need_setup" = 1 ]; then
   scripts/setup.sh
 fi

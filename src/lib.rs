@@ -3,6 +3,7 @@
 //! Front end ([`workflow`]) → resolved configuration ([`config`]) → engine
 //! ([`run`]): the engine ([`tree`], [`integrate`], [`io`], [`parallel`]) is
 //! generic; the physics ([`sph`], [`eos`], [`kernel`]) plugs into it.
+//! [`analysis`] and [`render`] work on the snapshots it writes.
 
 // Index loops over the D components of small fixed-size vectors read like
 // the equations they implement.
@@ -18,6 +19,7 @@ pub mod io;
 pub mod kernel;
 pub mod materials;
 pub mod parallel;
+pub mod render;
 pub mod run;
 pub mod sph;
 pub mod tree;

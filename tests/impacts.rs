@@ -93,6 +93,57 @@ fn glass_on_water_and_3d_scenes_run_with_both_schemes() {
             assert!(p_cc > 1.0, "{workflow} {scheme}: P_cc {p_cc} GPa\n{report}");
             let depth = number(&row(&report, "crater depth"));
             assert!(depth >= min_depth, "{workflow} {scheme}: depth {depth}\n{report}");
+            if workflow.contains("glass") && scheme == "disph" {
+                rendered_materials_cover_their_areas(&out);
+            }
         }
     }
+}
+
+/// `ejecta render` of the first and last snapshot coloured by material:
+/// two panels of the asked width, and at t = 0 the projectile's share of
+/// the coloured pixels is its share of the particles (same spacing, so the
+/// same share of the area).
+fn rendered_materials_cover_their_areas(out: &Path) {
+    let png = out.join("materials.png");
+    let first = out.join("snapshot_0000.h5");
+    let last = out.join("snapshot_0010.h5");
+    let args = [
+        "render",
+        first.to_str().unwrap(),
+        last.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+        "--width",
+        "400",
+    ];
+    let o = ejecta(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.width, 800);
+    let rgb = |x: u32, y: u32| {
+        let k = ((y * info.width + x) * 3) as usize;
+        [buf[k], buf[k + 1], buf[k + 2]]
+    };
+    let count = |color: [u8; 3]| {
+        (40..info.height - 70)
+            .flat_map(|y| (0..info.width / 2).map(move |x| (x, y)))
+            .filter(|&(x, y)| rgb(x, y) == color)
+            .count() as f64
+    };
+    let (glass, water) = (
+        count(ejecta::render::material_color(0)),
+        count(ejecta::render::material_color(1)),
+    );
+    let s = common::snapshot(out, 0);
+    let ids = s.u32_field("MaterialID").unwrap();
+    let share = ids.iter().filter(|&&m| m == 0).count() as f64 / ids.len() as f64;
+    let drawn = glass / (glass + water);
+    assert!(
+        (drawn / share - 1.0).abs() < 0.25,
+        "projectile share: drawn {drawn}, particles {share}"
+    );
 }

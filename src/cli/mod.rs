@@ -89,6 +89,21 @@ enum Command {
         /// A snapshot or checkpoint file.
         file: PathBuf,
     },
+    /// Draw snapshots side by side as one PNG, with a shared colour scale.
+    Render {
+        /// Snapshot files, one panel each, left to right.
+        #[arg(required = true)]
+        snapshots: Vec<PathBuf>,
+        /// material, pressure, peak_pressure, density or speed.
+        #[arg(long, default_value = "material", value_parser = crate::render::ColorBy::parse)]
+        color: crate::render::ColorBy,
+        /// The PNG to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Width of each panel in pixels.
+        #[arg(long, default_value_t = 600)]
+        width: u32,
+    },
     /// Impact diagnostics of a run (peak pressure P_cc and n, crater, ejecta,
     /// energy), written as CSV and a Markdown report into its directory.
     Analyze {
@@ -170,6 +185,31 @@ fn dispatch(command: Command) -> u8 {
         Command::Resume { target, set, run } => execute(&run, |options| crate::run::resume(&target, &set, options)),
         Command::Inspect { file } => inspect::inspect(&file),
         Command::Analyze { dir } => analyze::analyze(&dir),
+        Command::Render {
+            snapshots,
+            color,
+            out: path,
+            width,
+        } => render(&snapshots, color, &path, width),
+    }
+}
+
+fn render(paths: &[PathBuf], color: crate::render::ColorBy, out_path: &std::path::Path, width: u32) -> u8 {
+    let drawn = paths
+        .iter()
+        .map(|p| crate::io::read_snapshot(p).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()
+        .and_then(|s| crate::render::render(&s, color, width))
+        .and_then(|c| c.save_png(out_path));
+    match drawn {
+        Ok(()) => {
+            out(&format!("wrote {}\n", out_path.display()));
+            exit::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            exit::INVALID_INPUT
+        }
     }
 }
 
