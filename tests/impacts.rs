@@ -28,7 +28,13 @@ fn number(cell: &str) -> f64 {
 fn analyze(out: &Path) -> String {
     let o = ejecta(&["analyze", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    for file in ["impact_frames.csv", "impact_peak_pressure.csv", "impact_report.md"] {
+    for file in [
+        "impact_frames.csv",
+        "impact_peak_pressure.csv",
+        "impact_report.md",
+        "impact_peak_pressure.png",
+        "impact_crater.png",
+    ] {
         assert!(out.join(file).exists(), "{file} missing");
     }
     String::from_utf8(o.stdout).unwrap()

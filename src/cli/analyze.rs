@@ -82,9 +82,84 @@ fn report(dir: &Path) -> Result<String, String> {
         let _ = writeln!(csv, "{d:e},{p:e}");
     }
     write(&dir.join("impact_peak_pressure.csv"), &csv)?;
+    figures(dir, &config.name, &frames, &profile)?;
     let text = markdown(&config, &scene, &frames, &profile, last.header.time);
     write(&dir.join("impact_report.md"), &text)?;
     Ok(text)
+}
+
+/// `impact_peak_pressure.png` (log–log, with the fitted decay) and
+/// `impact_crater.png` (depth and radius against time).
+fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> Result<(), String> {
+    use crate::render::plot::{plot, Axes, Series};
+    let peak: Vec<(f64, f64)> = profile
+        .depth_over_a
+        .iter()
+        .zip(&profile.peak)
+        .filter(|(d, p)| **d > 0.0 && **p > 0.0)
+        .map(|(d, p)| (*d, p / 1e9))
+        .collect();
+    let (lo, hi) = DECAY_RANGE;
+    let inside: Vec<&(f64, f64)> = peak.iter().filter(|(d, _)| (lo..=hi).contains(d)).collect();
+    let fit: Vec<(f64, f64)> = match profile.decay_exponent(lo, hi) {
+        Some((n, _)) if !inside.is_empty() => {
+            // The fitted line through the tracers' geometric mean in the range.
+            let k = inside.len() as f64;
+            let (mx, my) = inside
+                .iter()
+                .fold((0.0, 0.0), |(a, b), (d, p)| (a + d.ln() / k, b + p.ln() / k));
+            [lo, hi].iter().map(|&d| (d, (my - n * (d.ln() - mx)).exp())).collect()
+        }
+        _ => Vec::new(),
+    };
+    let title = format!("{name}: peak pressure below the impact point");
+    let mut series = vec![Series {
+        label: "axis tracers",
+        points: &peak,
+        color: [31, 119, 180],
+        line: false,
+    }];
+    if !fit.is_empty() {
+        series.push(Series {
+            label: "fit P ∝ d^-n, d/a = 4–10",
+            points: &fit,
+            color: [214, 39, 40],
+            line: true,
+        });
+    }
+    let axes = Axes {
+        title: &title,
+        x_label: "depth below the surface d/a",
+        y_label: "peak pressure (GPa)",
+        log_x: true,
+        log_y: true,
+    };
+    plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_peak_pressure.png"))?;
+    let depth: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.crater_depth)).collect();
+    let radius: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.crater_radius)).collect();
+    let title = format!("{name}: crater");
+    let series = [
+        Series {
+            label: "depth",
+            points: &depth,
+            color: [31, 119, 180],
+            line: true,
+        },
+        Series {
+            label: "radius",
+            points: &radius,
+            color: [255, 127, 14],
+            line: true,
+        },
+    ];
+    let axes = Axes {
+        title: &title,
+        x_label: "time (s)",
+        y_label: "m",
+        log_x: false,
+        log_y: false,
+    };
+    plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_crater.png"))
 }
 
 fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProfile, t_end: f64) -> String {
@@ -142,7 +217,8 @@ fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProf
     );
     let _ = writeln!(
         t,
-        "\nPer snapshot: `impact_frames.csv`; peak pressure of the axis tracers against d/a: \
+        "\n![peak pressure](impact_peak_pressure.png)\n\n![crater](impact_crater.png)\n\n\
+         Per snapshot: `impact_frames.csv`; peak pressure of the axis tracers against d/a: \
          `impact_peak_pressure.csv`. Definitions: docs/impacts.md."
     );
     t

@@ -2,8 +2,10 @@
 //! snapshot, side by side, with a shared colour scale, each labelled with
 //! its scheme and time. 2D snapshots show the plane; 3D ones the slab
 //! |y − y_mid| < h̄ as an x–z section; 1D ones the field against x.
+//! [`plot`] draws the line plots of `ejecta analyze`.
 
 mod canvas;
+pub mod plot;
 
 pub use canvas::Canvas;
 use canvas::{Rgb, BLACK, GREY};
