@@ -153,19 +153,23 @@ impl PeakProfile {
     }
 
     /// The decay exponent n of P ∝ d^-n, a least-squares fit of ln P on
-    /// ln d over d/a in [lo, hi], with the number of points used; `None`
-    /// with fewer than 3 shocked tracers there.
+    /// ln d over d/a in [lo, hi], with the number of points used. `None`
+    /// until the shock has passed the whole range (a tracer there whose
+    /// peak is below 1 % of the contact mean has not been reached), or
+    /// with fewer than 3 tracers in it.
     pub fn decay_exponent(&self, lo: f64, hi: f64) -> Option<(f64, usize)> {
-        let pts: Vec<(f64, f64)> = self
+        let shocked = 1e-2 * self.contact_mean(hi.min(0.6))?;
+        let inside: Vec<(f64, f64)> = self
             .depth_over_a
             .iter()
             .zip(&self.peak)
-            .filter(|(d, p)| (lo..=hi).contains(*d) && **p > 0.0)
-            .map(|(d, p)| (d.ln(), p.ln()))
+            .filter(|(d, _)| (lo..=hi).contains(*d))
+            .map(|(d, p)| (*d, *p))
             .collect();
-        if pts.len() < 3 {
+        if inside.len() < 3 || !inside.iter().all(|(_, p)| *p > shocked) {
             return None;
         }
+        let pts: Vec<(f64, f64)> = inside.iter().map(|(d, p)| (d.ln(), p.ln())).collect();
         let n = pts.len() as f64;
         let (mx, my) = (
             pts.iter().map(|p| p.0).sum::<f64>() / n,
@@ -259,5 +263,14 @@ mod tests {
         assert!((n - 1.3).abs() < 1e-12, "{n}");
         assert_eq!(used, 61);
         assert_eq!(p.decay_exponent(20.0, 30.0), None);
+        // A shock that has not yet reached d/a = 8: no exponent.
+        let mut early = p.clone();
+        for (d, q) in early.depth_over_a.iter().zip(early.peak.iter_mut()) {
+            if *d > 8.0 {
+                *q = 1e5;
+            }
+        }
+        assert_eq!(early.decay_exponent(4.0, 10.0), None);
+        assert!(early.decay_exponent(4.0, 8.0).is_some());
     }
 }

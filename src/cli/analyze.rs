@@ -175,7 +175,7 @@ fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProf
     let _ = writeln!(t, "# Impact diagnostics: {}\n", config.name);
     let _ = writeln!(
         t,
-        "{}D, {scheme}, projectile radius a = {:e} m, {:.1} cells per projectile radius, to t = {:e} s.\n",
+        "{}D, {scheme}, projectile radius a = {:e} m, {:.1} cells per projectile radius, to t = {:.4e} s.\n",
         scene.dimensions,
         scene.radius,
         scene.radius / scene.spacing,

@@ -94,7 +94,7 @@ enum Command {
         /// Snapshot files, one panel each, left to right.
         #[arg(required = true)]
         snapshots: Vec<PathBuf>,
-        /// material, pressure, peak_pressure, density or speed.
+        /// material, body, pressure, peak_pressure, density or speed.
         #[arg(long, default_value = "material", value_parser = crate::render::ColorBy::parse)]
         color: crate::render::ColorBy,
         /// The PNG to write.

@@ -16,6 +16,8 @@ use crate::io::Snapshot;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ColorBy {
     Material,
+    /// By body (projectile and target of one material apart).
+    Body,
     Pressure,
     PeakPressure,
     Density,
@@ -26,13 +28,14 @@ impl ColorBy {
     pub fn parse(s: &str) -> Result<ColorBy, String> {
         Ok(match s {
             "material" => ColorBy::Material,
+            "body" => ColorBy::Body,
             "pressure" => ColorBy::Pressure,
             "peak_pressure" => ColorBy::PeakPressure,
             "density" => ColorBy::Density,
             "speed" => ColorBy::Speed,
             _ => {
                 return Err(format!(
-                    "`{s}` is not a colouring; use material, pressure, peak_pressure, density or speed"
+                    "`{s}` is not a colouring; use material, body, pressure, peak_pressure, density or speed"
                 ))
             }
         })
@@ -41,6 +44,7 @@ impl ColorBy {
     fn label(self) -> &'static str {
         match self {
             ColorBy::Material => "material",
+            ColorBy::Body => "body",
             ColorBy::Pressure => "pressure (Pa)",
             ColorBy::PeakPressure => "peak pressure (Pa)",
             ColorBy::Density => "density (kg/m³)",
@@ -54,7 +58,7 @@ impl ColorBy {
     }
 }
 
-/// Distinct colours for materials, by `MaterialID`.
+/// Distinct colours for materials or bodies, by `MaterialID` or `BodyID`.
 const PALETTE: [Rgb; 8] = [
     [31, 119, 180],
     [255, 127, 14],
@@ -104,12 +108,14 @@ fn field<'a>(s: &'a Snapshot, name: &str) -> Result<&'a [f64], String> {
 fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
     let x = field(s, "Coordinates")?;
     let h = field(s, "SmoothingLength")?;
+    // Colour classes: materials, or bodies.
+    let id_field = if by == ColorBy::Body { "BodyID" } else { "MaterialID" };
     let material = s
-        .u32_field("MaterialID")
-        .ok_or("the snapshot has no MaterialID field")?;
+        .u32_field(id_field)
+        .ok_or_else(|| format!("the snapshot has no {id_field} field"))?;
     let n = h.len();
     let value: Vec<f64> = match by {
-        ColorBy::Material => material.iter().map(|&m| f64::from(m)).collect(),
+        ColorBy::Material | ColorBy::Body => material.iter().map(|&m| f64::from(m)).collect(),
         ColorBy::Pressure => field(s, "Pressure")?.to_vec(),
         ColorBy::PeakPressure => field(s, "PeakPressure")?.to_vec(),
         ColorBy::Density => field(s, "Density")?.to_vec(),
@@ -219,7 +225,7 @@ pub fn render(snapshots: &[Snapshot], by: ColorBy, panel: u32) -> Result<Canvas,
         for i in 0..p.xy.len() {
             let (x, y) = p.xy[i];
             let color = match by {
-                ColorBy::Material => material_color(p.material[i]),
+                ColorBy::Material | ColorBy::Body => material_color(p.material[i]),
                 _ => {
                     let v = if log { p.value[i].max(1.0).log10() } else { p.value[i] };
                     colormap((v - vmin) / (vmax - vmin).max(f64::MIN_POSITIVE))
@@ -235,9 +241,16 @@ pub fn render(snapshots: &[Snapshot], by: ColorBy, panel: u32) -> Result<Canvas,
 
 fn legend_bar(c: &mut Canvas, snapshots: &[Snapshot], by: ColorBy, (vmin, vmax): (f64, f64), y: u32) {
     let y = y as f32;
-    if by == ColorBy::Material {
+    if matches!(by, ColorBy::Material | ColorBy::Body) {
+        let names: Vec<String> = if by == ColorBy::Body {
+            crate::config::Config::from_ron(&snapshots[0].resolved_config)
+                .map(|c| c.bodies.iter().map(|b| b.name.clone()).collect())
+                .unwrap_or_default()
+        } else {
+            snapshots[0].material_names.clone()
+        };
         let mut x = 12.0f32;
-        for (id, name) in snapshots[0].material_names.iter().enumerate() {
+        for (id, name) in names.iter().enumerate() {
             c.fill_rect(
                 x as i64,
                 y as i64 + 3,
