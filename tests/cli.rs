@@ -152,3 +152,51 @@ fn exit_codes_follow_the_documented_contract() {
         assert!(text(&help).contains(code), "--help documents `{code}`");
     }
 }
+
+/// Under `mpirun -n 2` a run is refused on every rank (exit 2) before it
+/// writes anything, instead of running two copies into the same files;
+/// `mpirun -n 1` runs. Where no launcher is installed, the variable MPICH's
+/// launcher sets stands in for it.
+#[test]
+fn several_mpi_ranks_are_refused_and_one_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let checkpoints = dir.path().join("checkpoints");
+    let bin = env!("CARGO_BIN_EXE_ejecta");
+    let args = [
+        "run",
+        "-q",
+        "workflows/quickstart.ej",
+        "--output",
+        out.to_str().unwrap(),
+        "--checkpoint-dir",
+        checkpoints.to_str().unwrap(),
+        "--set",
+        "run.end_time=0.01",
+    ];
+    let have_mpirun = Command::new("mpirun")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let launch = |ranks: &str| {
+        let mut c = if have_mpirun {
+            let mut c = Command::new("mpirun");
+            c.args(["-n", ranks, bin]);
+            c
+        } else {
+            let mut c = Command::new(bin);
+            c.env("PMI_SIZE", ranks);
+            c
+        };
+        c.args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
+    };
+    let o = launch("2");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0), "{err}");
+    let processes = if have_mpirun { 2 } else { 1 };
+    assert_eq!(err.matches("is one of 2 MPI ranks").count(), processes, "{err}");
+    assert!(!out.exists(), "a refused run wrote {}", out.display());
+    let o = launch("1");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("snapshot_0000.h5").exists());
+}

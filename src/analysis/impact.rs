@@ -110,6 +110,9 @@ pub struct PeakProfile {
     pub depth_over_a: Vec<f64>,
     /// Pa.
     pub peak: Vec<f64>,
+    /// Pressure at t = 0 (Pa): SSPH's summed density starts a little off
+    /// the reference density, and so does the pressure.
+    pub initial: Vec<f64>,
 }
 
 /// `initial` is the snapshot at t = 0 (tracer depths), `last` any later one
@@ -118,23 +121,23 @@ pub struct PeakProfile {
 pub fn peak_profile(scene: &Scene, initial: &Snapshot, last: &Snapshot) -> Result<PeakProfile, String> {
     let x0 = f64s(initial, "Coordinates")?;
     let body = u32s(initial, "BodyID")?;
+    let p0 = f64s(initial, "Pressure")?;
     let peak = f64s(last, "PeakPressure")?;
     if peak.len() != body.len() {
         return Err("the snapshots hold different particles".into());
     }
-    let mut rows: Vec<(f64, f64)> = (0..body.len())
+    let mut rows: Vec<(f64, f64, f64)> = (0..body.len())
         .filter(|&i| body[i] == scene.target && scene.off_axis(&x0[3 * i..3 * i + 3]) < scene.spacing)
         .map(|i| {
-            (
-                (scene.surface - scene.height(&x0[3 * i..3 * i + 3])) / scene.radius,
-                peak[i],
-            )
+            let depth = (scene.surface - scene.height(&x0[3 * i..3 * i + 3])) / scene.radius;
+            (depth, peak[i], p0[i])
         })
         .collect();
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(PeakProfile {
         depth_over_a: rows.iter().map(|r| r.0).collect(),
         peak: rows.iter().map(|r| r.1).collect(),
+        initial: rows.iter().map(|r| r.2).collect(),
     })
 }
 
@@ -154,22 +157,25 @@ impl PeakProfile {
 
     /// The decay exponent n of P ∝ d^-n, a least-squares fit of ln P on
     /// ln d over d/a in [lo, hi], with the number of points used. `None`
-    /// until the shock has passed the whole range (a tracer there whose
-    /// peak is below 1 % of the contact mean has not been reached), or
-    /// with fewer than 3 tracers in it.
+    /// until the shock has passed the whole range, or with fewer than 3
+    /// tracers in it. A tracer has been reached when its peak exceeds twice
+    /// its initial pressure and 1e-3 of the contact mean.
     pub fn decay_exponent(&self, lo: f64, hi: f64) -> Option<(f64, usize)> {
-        let shocked = 1e-2 * self.contact_mean(hi.min(0.6))?;
-        let inside: Vec<(f64, f64)> = self
-            .depth_over_a
-            .iter()
-            .zip(&self.peak)
-            .filter(|(d, _)| (lo..=hi).contains(*d))
-            .map(|(d, p)| (*d, *p))
+        let floor = 1e-3 * self.contact_mean(hi.min(0.6))?;
+        let inside: Vec<(f64, f64, f64)> = (0..self.peak.len())
+            .filter(|&k| (lo..=hi).contains(&self.depth_over_a[k]))
+            .map(|k| {
+                (
+                    self.depth_over_a[k],
+                    self.peak[k],
+                    self.initial.get(k).copied().unwrap_or(0.0),
+                )
+            })
             .collect();
-        if inside.len() < 3 || !inside.iter().all(|(_, p)| *p > shocked) {
+        if inside.len() < 3 || !inside.iter().all(|(_, p, p0)| *p > floor.max(2.0 * p0)) {
             return None;
         }
-        let pts: Vec<(f64, f64)> = inside.iter().map(|(d, p)| (d.ln(), p.ln())).collect();
+        let pts: Vec<(f64, f64)> = inside.iter().map(|(d, p, _)| (d.ln(), p.ln())).collect();
         let n = pts.len() as f64;
         let (mx, my) = (
             pts.iter().map(|p| p.0).sum::<f64>() / n,
@@ -255,6 +261,7 @@ mod tests {
         // Flat at 40 GPa to d/a = 1, then P ∝ d^-1.3.
         let peak: Vec<f64> = depth.iter().map(|&d: &f64| 40e9 * d.max(1.0).powf(-1.3)).collect();
         let p = PeakProfile {
+            initial: vec![0.0; depth.len()],
             depth_over_a: depth,
             peak,
         };
@@ -264,10 +271,12 @@ mod tests {
         assert_eq!(used, 61);
         assert_eq!(p.decay_exponent(20.0, 30.0), None);
         // A shock that has not yet reached d/a = 8: no exponent.
+        // Beyond d/a = 8 the peak is still the initial pressure: not reached.
         let mut early = p.clone();
-        for (d, q) in early.depth_over_a.iter().zip(early.peak.iter_mut()) {
-            if *d > 8.0 {
-                *q = 1e5;
+        for k in 0..early.peak.len() {
+            if early.depth_over_a[k] > 8.0 {
+                early.peak[k] = 1.2e9;
+                early.initial[k] = 1.2e9;
             }
         }
         assert_eq!(early.decay_exponent(4.0, 10.0), None);

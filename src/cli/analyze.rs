@@ -202,7 +202,7 @@ fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProf
         None => {
             let _ = writeln!(
                 t,
-                "| n | fewer than 3 shocked tracers within d/a = {lo}–{hi} (run longer or deeper) |"
+                "| n (P ∝ d^-n, d/a = {lo}–{hi}) | not yet: the shock has not passed d/a = {hi} (run longer) |"
             );
         }
     }

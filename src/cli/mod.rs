@@ -230,6 +230,10 @@ fn execute(
             return exit::RUN_FAILED;
         }
     };
+    if let Err(e) = crate::parallel::launcher::refuse_several_ranks(|k| std::env::var(k).ok()) {
+        eprintln!("error: {e}");
+        return exit::USAGE;
+    }
     let options = crate::run::RunOptions {
         output: args.output.clone(),
         checkpoint_dir: args.checkpoint_dir.clone(),

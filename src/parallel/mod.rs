@@ -1,5 +1,7 @@
 //! Parallel building blocks whose results do not depend on the number of
-//! threads.
+//! threads, and what an MPI launcher says about the job.
+
+pub mod launcher;
 
 use rayon::prelude::*;
 
