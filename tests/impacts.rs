@@ -84,16 +84,26 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
     }
 }
 
-/// The glass sphere into water with gravity, and the 3D scene, run to their
-/// end times with both schemes and give a cavity.
+/// The glass sphere into water with gravity, and the vertical and oblique
+/// 3D scenes, run to their end times with both schemes and give a cavity.
 #[test]
 fn glass_on_water_and_3d_scenes_run_with_both_schemes() {
-    for (workflow, min_depth) in [
-        ("workflows/impacts/glass_on_water_2d.ej", 1e-3),
-        ("workflows/impacts/al_on_al_3d.ej", 0.0),
+    // Glass on water at half the default resolution (2.5 CPPR): a quarter
+    // of the particles.
+    let coarse: &[&str] = &[
+        "body.projectile.lattice.spacing=0.4 mm",
+        "body.water.lattice.spacing=0.4 mm",
+    ];
+    for (workflow, sets, min_depth) in [
+        ("workflows/impacts/glass_on_water_2d.ej", coarse, 1e-3),
+        ("workflows/impacts/al_on_al_3d.ej", &[][..], 0.0),
+        ("workflows/impacts/al_on_al_3d_oblique.ej", &[][..], 0.0),
     ] {
         for scheme in ["ssph", "disph"] {
-            let (_dir, out) = run(workflow, &[&format!("simulation.scheme={scheme}")], &[]);
+            let mut all = vec![format!("simulation.scheme={scheme}")];
+            all.extend(sets.iter().map(|s| s.to_string()));
+            let refs: Vec<&str> = all.iter().map(String::as_str).collect();
+            let (_dir, out) = run(workflow, &refs, &[]);
             let report = analyze(&out);
             let p_cc = number(&row(&report, "P_cc"));
             assert!(p_cc > 1.0, "{workflow} {scheme}: P_cc {p_cc} GPa\n{report}");
