@@ -50,14 +50,16 @@ cell() { awk -F'|' -v k="| $2" 'index($0, k) == 1 { gsub(/^ +| +$/, "", $3); pri
   echo "do not edit by hand. Planar 2D at CI size (5 cells per projectile radius) unless SEED_SETS says otherwise${SEED_SETS:+: \`$SEED_SETS\`}."
   echo "Planar 2D models cylinders: P_cc and n are not directly comparable with Pierazzo et al. (2008)"
   echo "(5 km/s envelope: P_cc 40.4 ± 6.2 GPa, n 1.2 ± 0.1, axisymmetric and 3D codes)."
+  echo "The contact gap is the mean distance from the projectile's interface particles to the nearest"
+  echo "target particle, in lattice spacings (1 on an undisturbed contact; see docs/impacts.md)."
   echo
-  echo "| run | scheme | t_end | P_cc | n (d/a 4–10) | crater depth | crater radius | ejected mass | energy | wall |"
-  echo "|---|---|---|---|---|---|---|---|---|---|"
+  echo "| run | scheme | t_end | P_cc | n (d/a 4–10) | crater depth | crater radius | ejected mass | contact gap | energy | wall |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|"
   for name in al_on_al_2d al_on_al_2d_decay glass_on_water_2d; do
     for scheme in ssph disph; do
       d="$out/${name}_$scheme"
       t_end=$(sed -n 's/.*to t = \([^ ]*\) s\..*/\1/p' "$d/impact_report.md")
-      echo "| $name | $scheme | $t_end s | $(cell "$d" P_cc) | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "ejected mass") | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cat "$d/wall_seconds") s |"
+      echo "| $name | $scheme | $t_end s | $(cell "$d" P_cc) | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "ejected mass") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cat "$d/wall_seconds") s |"
     done
   done
   echo

@@ -204,6 +204,54 @@ pub struct Frame {
     /// Half-width of the cavity at the pre-impact surface: the nearest
     /// such material to the axis within one spacing below the surface (m).
     pub crater_radius: f64,
+    /// Contact between projectile and target, see [`Contact`].
+    pub contact: Contact,
+}
+
+/// How projectile and target meet: for each projectile particle the
+/// distance to the nearest target particle, in lattice spacings. On an
+/// undisturbed lattice contact it is 1; a spurious surface tension at the
+/// density jump (SSPH's known defect, which DISPH removes) holds the
+/// materials apart (> 1), interpenetration brings them closer (< 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Contact {
+    /// Mean nearest-target distance over the projectile particles at the
+    /// interface (those with a target particle within 2 spacings).
+    pub gap: f64,
+    /// Projectile particles at the interface.
+    pub interface: usize,
+    /// Fraction of the projectile's mass within half a spacing of a target
+    /// particle.
+    pub mixed_mass_fraction: f64,
+}
+
+fn contact(scene: &Scene, x: &[f64], m: &[f64], body: &[u32]) -> Contact {
+    let target: Vec<&[f64]> = (0..m.len())
+        .filter(|&i| body[i] == scene.target)
+        .map(|i| &x[3 * i..3 * i + 3])
+        .collect();
+    let (mut sum, mut count, mut mixed, mut total) = (0.0, 0usize, 0.0, 0.0);
+    for i in (0..m.len()).filter(|&i| body[i] == scene.projectile) {
+        let xi = &x[3 * i..3 * i + 3];
+        let d2 = target
+            .iter()
+            .map(|t| (0..3).map(|a| (t[a] - xi[a]).powi(2)).sum::<f64>())
+            .fold(f64::INFINITY, f64::min);
+        let d = d2.sqrt() / scene.spacing;
+        total += m[i];
+        if d < 0.5 {
+            mixed += m[i];
+        }
+        if d < 2.0 {
+            sum += d;
+            count += 1;
+        }
+    }
+    Contact {
+        gap: if count > 0 { sum / count as f64 } else { f64::NAN },
+        interface: count,
+        mixed_mass_fraction: if total > 0.0 { mixed / total } else { 0.0 },
+    }
 }
 
 pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
@@ -248,12 +296,60 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
         ejected_mass: ejected,
         crater_depth: if top.is_finite() { (-top).max(0.0) } else { 0.0 },
         crater_radius: if radius.is_finite() { radius } else { 0.0 },
+        contact: contact(scene, x, m, body),
     })
 }
 
 #[cfg(test)]
 mod tests {
-    use super::PeakProfile;
+    use super::{contact, PeakProfile, Scene};
+
+    /// A projectile block of 4 x 2 sites on top of a target row of 8,
+    /// `lift` spacings above the target's top row.
+    fn blocks(lift: f64) -> (Vec<f64>, Vec<f64>, Vec<u32>) {
+        let (mut x, mut m, mut body) = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..8 {
+            x.extend([i as f64, 0.0, 0.0]);
+            m.push(1.0);
+            body.push(1);
+        }
+        for j in 0..2 {
+            for i in 2..6 {
+                x.extend([i as f64, lift + j as f64, 0.0]);
+                m.push(1.0);
+                body.push(0);
+            }
+        }
+        (x, m, body)
+    }
+
+    #[test]
+    fn contact_gap_and_mixing_on_lattices() {
+        let scene = Scene {
+            dimensions: 2,
+            center: [4.0, 1.0, 0.0],
+            radius: 1.0,
+            surface: 0.0,
+            spacing: 1.0,
+            projectile: 0,
+            target: 1,
+            rho0: vec![1.0, 1.0],
+        };
+        // Touching lattices: the bottom row is one spacing away, the row
+        // above two (not at the interface).
+        let (x, m, b) = blocks(1.0);
+        let c = contact(&scene, &x, &m, &b);
+        assert_eq!((c.gap, c.interface, c.mixed_mass_fraction), (1.0, 4, 0.0));
+        // Held apart by half a spacing more: only the bottom row counts.
+        let (x, m, b) = blocks(1.5);
+        let c = contact(&scene, &x, &m, &b);
+        assert_eq!((c.gap, c.interface), (1.5, 4));
+        // Sunk into the target row: the bottom row (half the mass) is mixed.
+        let (x, m, b) = blocks(0.25);
+        let c = contact(&scene, &x, &m, &b);
+        assert_eq!(c.mixed_mass_fraction, 0.5);
+        assert_eq!(c.interface, 8);
+    }
 
     #[test]
     fn contact_mean_and_decay_exponent_of_a_power_law() {

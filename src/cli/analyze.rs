@@ -62,18 +62,24 @@ fn report(dir: &Path) -> Result<String, String> {
     let last = last.ok_or("no snapshots")?;
     let profile = impact::peak_profile(&scene, &first, &last)?;
 
-    let mut csv = String::from("time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m\n");
+    let mut csv = String::from(
+        "time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m,\
+         contact_gap_spacings,contact_particles,mixed_mass_fraction\n",
+    );
     for f in &frames {
         let _ = writeln!(
             csv,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4}",
             f.time,
             f.kinetic,
             f.internal,
             f.kinetic + f.internal,
             f.ejected_mass,
             f.crater_depth,
-            f.crater_radius
+            f.crater_radius,
+            f.contact.gap,
+            f.contact.interface,
+            f.contact.mixed_mass_fraction
         );
     }
     write(&dir.join("impact_frames.csv"), &csv)?;
@@ -210,6 +216,16 @@ fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProf
     let _ = writeln!(t, "| crater depth at the end | {:.4e} m |", last.crater_depth);
     let _ = writeln!(t, "| crater radius at the end | {:.4e} m |", last.crater_radius);
     let _ = writeln!(t, "| ejected mass at the end | {:.4e} kg |", last.ejected_mass);
+    let _ = writeln!(
+        t,
+        "| projectile–target contact gap at the end | {:.3} spacings ({} interface particles) |",
+        last.contact.gap, last.contact.interface
+    );
+    let _ = writeln!(
+        t,
+        "| projectile mass mixed into the target at the end | {:.2} % |",
+        100.0 * last.contact.mixed_mass_fraction
+    );
     let _ = writeln!(
         t,
         "| total energy, start → end | {e0:.6e} → {e1:.6e} J (error {:.2e}) |",
