@@ -199,15 +199,15 @@ fn shocktube_3d(scheme: &str) -> Case {
             "body.left.lattice.spacing=1/64",
             "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
             "simulation.kernel.neighbours=60",
-            "run.end_time=0.1",
-            "output.every=0.025",
+            "run.end_time=0.2",
+            "output.every=0.05",
             "checkpoint.every_steps=3",
         ],
     )
 }
 
-/// Kill -9 twice (early, then half way), resume each time with another
-/// thread count; the snapshots are those of the uninterrupted run.
+/// Kill -9 twice (early, then a third of the way), resume each time with
+/// another thread count; the snapshots are those of the uninterrupted run.
 fn killed_twice_resumes_bitwise(case: Case) {
     let reference = run_to_end(&case, 2);
     let steps = checkpoint_steps(&reference.checkpoints);
@@ -221,7 +221,7 @@ fn killed_twice_resumes_bitwise(case: Case) {
         .map(String::from)
         .to_vec();
     let mut child = spawn(&args);
-    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, last / 2));
+    assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, last / 3));
     kill_9(child);
     args[4] = "3".into();
     let o = ejecta(&args.iter().map(String::as_str).collect::<Vec<_>>());
