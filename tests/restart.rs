@@ -612,24 +612,56 @@ fn a_checkpoint_that_cannot_be_written_stops_the_run_and_keeps_the_good_ones() {
     }
     drop(mount);
 
-    // A checkpoint directory that becomes read-only after the first checkpoint.
+    // A checkpoint directory that becomes read-only after the first
+    // checkpoint: a remounted tmpfs; without one, permissions (which root
+    // ignores), or for root the immutable flag.
     let scene = Scene::new();
     let mount = Tmpfs::mount(&scene.checkpoints, "64m");
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| o.stdout.starts_with(b"0\n"));
+    if mount.is_none() && root && !immutable(&scene.out, true) {
+        eprintln!("neither mount nor chattr works here as root: the read-only case is not checked");
+        return;
+    }
+    let _ = immutable(&scene.out, false);
     let mut child = spawn(&case.args(&scene.out, &scene.checkpoints, 2));
     assert!(wait_for_checkpoint(&mut child, &scene.checkpoints, 5));
     match &mount {
         Some(m) => assert!(m.make_read_only(), "remount read-only failed"),
+        None if root => assert!(immutable(&scene.checkpoints, true), "chattr +i failed"),
         None => {
             use std::os::unix::fs::PermissionsExt;
             std::fs::set_permissions(&scene.checkpoints, std::fs::Permissions::from_mode(0o555)).unwrap();
         }
     }
     let (status, err) = finish(child);
-    assert_failed_cleanly(
-        &scene,
-        status,
-        &err,
-        &["Read-only file system", "Permission denied"],
-        &reference,
-    );
+    let checked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        assert_failed_cleanly(
+            &scene,
+            status,
+            &err,
+            &["Read-only file system", "Permission denied", "Operation not permitted"],
+            &reference,
+        )
+    }));
+    if mount.is_none() && root {
+        immutable(&scene.checkpoints, false);
+    }
+    if let Err(e) = checked {
+        std::panic::resume_unwind(e);
+    }
+}
+
+/// Sets or clears the immutable flag (chattr), creating `dir` first; false
+/// where the file system does not support it.
+fn immutable(dir: &Path, on: bool) -> bool {
+    std::fs::create_dir_all(dir).unwrap();
+    Command::new("chattr")
+        .arg(if on { "+i" } else { "-i" })
+        .arg(dir)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
 }
