@@ -135,7 +135,13 @@ impl Store {
                     dir.display()
                 )))
             }
-            Err(fs::TryLockError::Error(e)) => return Err(fail(e)),
+            // Some cluster file systems (Lustre without `flock`) have no
+            // locks: go on, but say that nothing guards the directory.
+            Err(fs::TryLockError::Error(e)) => tracing::warn!(
+                "cannot lock {} ({e}); nothing stops a second process from using {}",
+                lock_path.display(),
+                dir.display()
+            ),
         }
         let run_id = lineage.last().map(|l| l.run_id.clone()).unwrap_or_default();
         Ok(Store {
