@@ -77,8 +77,9 @@ pub struct LineageEntry {
     pub changes: Vec<String>,
 }
 
-pub fn lineage_to_ron(lineage: &[LineageEntry]) -> String {
-    ron::ser::to_string_pretty(lineage, ron::ser::PrettyConfig::default()).unwrap_or_default()
+pub fn lineage_to_ron(lineage: &[LineageEntry]) -> Result<String, String> {
+    ron::ser::to_string_pretty(lineage, ron::ser::PrettyConfig::default())
+        .map_err(|e| format!("the lineage cannot be written: {e}"))
 }
 
 pub fn lineage_from_ron(text: &str) -> Result<Vec<LineageEntry>, String> {
@@ -105,11 +106,10 @@ pub const GIT_REVISION: &str = env!("EJECTA_GIT_REVISION");
 pub struct Store {
     pub dir: PathBuf,
     pub keep: u32,
-    pub run_id: String,
+    /// The runs that led here, this one last.
     pub lineage: Vec<LineageEntry>,
     /// Absolute snapshot directory, recorded so that `resume` finds it.
     pub output_dir: PathBuf,
-    pub last_written: Option<(u64, PathBuf)>,
     /// Held for the whole run: one process per checkpoint directory.
     _lock: fs::File,
 }
@@ -143,20 +143,18 @@ impl Store {
                 dir.display()
             ),
         }
-        let run_id = lineage.last().map(|l| l.run_id.clone()).unwrap_or_default();
         Ok(Store {
             dir: dir.to_path_buf(),
             keep,
-            run_id,
             lineage,
             output_dir,
-            last_written: None,
             _lock: lock,
         })
     }
 
     /// Writes a checkpoint of the current state, reads it back to verify
-    /// every checksum, and only then removes checkpoints beyond `keep`.
+    /// every checksum, and only then removes checkpoints beyond `keep`. A
+    /// failure is `RunError::Checkpoint`: the run must not go on without one.
     pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
         &mut self,
         sim: &Simulation<D, K, S>,
@@ -185,7 +183,10 @@ impl Store {
             ("Kernel", Value::Str(workflow.config.kernel.kind.name().to_string())),
             ("NumPart", Value::U64(s.len() as u64)),
             ("Simulation", Value::Str(workflow.config.name.clone())),
-            ("RunId", Value::Str(self.run_id.clone())),
+            (
+                "RunId",
+                Value::Str(self.lineage.last().map(|l| l.run_id.clone()).unwrap_or_default()),
+            ),
             (
                 "ResumedFrom",
                 Value::Str(
@@ -217,7 +218,9 @@ impl Store {
         particles.push(Field::f64("SignalVelocity", &engine.v_signal, 1));
         let engine_fields = [Field::u32("TreeTopology", &engine.tree)];
         let resolved = workflow.config.to_ron();
-        let lineage = lineage_to_ron(&self.lineage);
+        let fail = RunError::Checkpoint;
+        let lineage = lineage_to_ron(&self.lineage)
+            .map_err(|e| fail(IoError::new(Action::WriteCheckpoint, &path, IoErrorKind::Invalid(e))))?;
         let content = CheckpointContent {
             header: &header,
             workflow_source: &workflow.source,
@@ -228,10 +231,9 @@ impl Store {
             particles: &particles,
             engine: &engine_fields,
         };
-        io::write_checkpoint(&path, &content)?;
+        io::write_checkpoint(&path, &content).map_err(fail)?;
         // Verified on disk before anything older goes.
-        io::read_checkpoint(&path)?;
-        self.last_written = Some((sim.step, path.clone()));
+        io::read_checkpoint(&path).map_err(fail)?;
         self.prune(sim.step);
         Ok(path)
     }

@@ -349,10 +349,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         |sim: &mut Simulation<D, K, S>, schedule: &mut Schedule, watch: &mut stop::Watch| -> Result<(), RunError> {
             let t = Instant::now();
             schedule.checkpoints += 1;
-            let path = store.write(sim, schedule, workflow).map_err(|e| match e {
-                RunError::Io(io) => RunError::Checkpoint(io),
-                other => other,
-            })?;
+            let path = store.write(sim, schedule, workflow)?;
             let cost = t.elapsed().as_secs_f64();
             sim.timings.checkpoint += cost;
             written += 1;
