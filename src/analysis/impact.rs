@@ -36,15 +36,15 @@ impl Scene {
                 .iter()
                 .any(|v| !matches!(v, Profile::Uniform(x) if *x == 0.0))
         };
-        let (pi, projectile) = c
+        let (pi, center, radius) = c
             .bodies
             .iter()
             .enumerate()
-            .find(|(_, b)| matches!(b.region, Region::Sphere { .. }) && moving(b))
+            .find_map(|(i, b)| match &b.region {
+                Region::Sphere { center, radius } if moving(b) => Some((i, center, radius)),
+                _ => None,
+            })
             .ok_or("the scene has no moving spherical projectile")?;
-        let Region::Sphere { center, radius } = &projectile.region else {
-            unreachable!("matched a sphere above")
-        };
         let (ti, target, surface) = c
             .bodies
             .iter()
@@ -226,9 +226,20 @@ pub struct Contact {
 }
 
 fn contact(scene: &Scene, x: &[f64], m: &[f64], body: &[u32]) -> Contact {
+    // Only target particles within 2 spacings of the projectile's bounding
+    // box can be nearest within 2 spacings (or within half of one).
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for i in (0..m.len()).filter(|&i| body[i] == scene.projectile) {
+        for a in 0..3 {
+            lo[a] = lo[a].min(x[3 * i + a] - 2.0 * scene.spacing);
+            hi[a] = hi[a].max(x[3 * i + a] + 2.0 * scene.spacing);
+        }
+    }
     let target: Vec<&[f64]> = (0..m.len())
         .filter(|&i| body[i] == scene.target)
         .map(|i| &x[3 * i..3 * i + 3])
+        .filter(|t| (0..3).all(|a| (lo[a]..=hi[a]).contains(&t[a])))
         .collect();
     let (mut sum, mut count, mut mixed, mut total) = (0.0, 0usize, 0.0, 0.0);
     for i in (0..m.len()).filter(|&i| body[i] == scene.projectile) {
