@@ -1,7 +1,6 @@
 //! `ejecta analyze RUN_DIR`: impact diagnostics over a run's snapshots,
 //! written as CSV and a Markdown report into the run directory.
 
-use super::{exit, out};
 use crate::analysis::impact::{self, Frame, PeakProfile, Scene};
 use crate::config::Config;
 use crate::io::{self, read_snapshot};
@@ -11,19 +10,6 @@ use std::path::{Path, PathBuf};
 /// Pierazzo et al. (2008): P_cc over d/a = 0–0.6, n over d/a = 4–10.
 const CONTACT_DEPTH: f64 = 0.6;
 const DECAY_RANGE: (f64, f64) = (4.0, 10.0);
-
-pub fn analyze(dir: &Path) -> u8 {
-    match report(dir) {
-        Ok(text) => {
-            out(&text);
-            exit::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            exit::INVALID_INPUT
-        }
-    }
-}
 
 fn snapshots(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -46,7 +32,8 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
     io::write_text_atomically(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-fn report(dir: &Path) -> Result<String, String> {
+/// Writes the CSV files, figures and report into `dir`; returns the report.
+pub fn analyze(dir: &Path) -> Result<String, String> {
     let paths = snapshots(dir)?;
     let read = |p: &Path| read_snapshot(p).map_err(|e| e.to_string());
     let first = read(&paths[0])?;

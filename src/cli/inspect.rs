@@ -1,28 +1,18 @@
 //! `ejecta inspect FILE.h5`: what a snapshot or checkpoint holds, where it
 //! came from, and whether its checksums hold.
 
-use super::{exit, out};
 use crate::io::checkpoint::is_checkpoint;
 use crate::io::{self, OwnedField, Value};
 use crate::run::checkpoints::lineage_from_ron;
 use std::fmt::Write;
 use std::path::Path;
 
-pub fn inspect(path: &Path) -> u8 {
-    let report = if is_checkpoint(path) {
+/// The description; an error when the file cannot be read or fails a checksum.
+pub fn inspect(path: &Path) -> Result<String, String> {
+    if is_checkpoint(path) {
         checkpoint(path)
     } else {
         snapshot(path)
-    };
-    match report {
-        Ok(text) => {
-            out(&text);
-            exit::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            exit::INVALID_INPUT
-        }
     }
 }
 

@@ -183,8 +183,8 @@ fn dispatch(command: Command) -> u8 {
             execute(&run, |options| crate::run::run(&w, options))
         }
         Command::Resume { target, set, run } => execute(&run, |options| crate::run::resume(&target, &set, options)),
-        Command::Inspect { file } => inspect::inspect(&file),
-        Command::Analyze { dir } => analyze::analyze(&dir),
+        Command::Inspect { file } => report(inspect::inspect(&file)),
+        Command::Analyze { dir } => report(analyze::analyze(&dir)),
         Command::Render {
             snapshots,
             color,
@@ -201,9 +201,15 @@ fn render(paths: &[PathBuf], color: crate::render::ColorBy, out_path: &std::path
         .collect::<Result<Vec<_>, _>>()
         .and_then(|s| crate::render::render(&s, color, width))
         .and_then(|c| c.save_png(out_path));
-    match drawn {
-        Ok(()) => {
-            out(&format!("wrote {}\n", out_path.display()));
+    report(drawn.map(|()| format!("wrote {}\n", out_path.display())))
+}
+
+/// The outcome of a file command (inspect, analyze, render): its text on
+/// stdout, or the error on stderr with exit code 1.
+fn report(outcome: Result<String, String>) -> u8 {
+    match outcome {
+        Ok(text) => {
+            out(&text);
             exit::SUCCESS
         }
         Err(e) => {
@@ -223,6 +229,10 @@ fn execute(
         eprintln!("error: --threads must be at least 1");
         return exit::USAGE;
     }
+    if let Err(e) = crate::parallel::launcher::refuse_several_ranks(|k| std::env::var(k).ok()) {
+        eprintln!("error: {e}");
+        return exit::USAGE;
+    }
     let interrupt = match crate::run::stop::Interrupt::install() {
         Ok(i) => i,
         Err(e) => {
@@ -230,10 +240,6 @@ fn execute(
             return exit::RUN_FAILED;
         }
     };
-    if let Err(e) = crate::parallel::launcher::refuse_several_ranks(|k| std::env::var(k).ok()) {
-        eprintln!("error: {e}");
-        return exit::USAGE;
-    }
     let options = crate::run::RunOptions {
         output: args.output.clone(),
         checkpoint_dir: args.checkpoint_dir.clone(),
