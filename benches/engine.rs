@@ -8,6 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use ejecta::eos::Eos;
 use ejecta::kernel::{CubicSpline, Kernel};
 use ejecta::sph::density::{self, Smoothing};
+use ejecta::sph::geometry::Geometry;
 use ejecta::sph::particles::{Derived, State};
 use ejecta::sph::viscosity::Viscosity;
 use ejecta::sph::{force, Scheme, Ssph};
@@ -25,6 +26,7 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
     let space = Space {
         min: [0.0; 3],
         period: [1.0, 0.125, 0.125],
+        mirror: [None; 3],
     };
     let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
     let mut d = Derived::default();
@@ -32,6 +34,7 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
     d.vel.copy_from_slice(&s.vel);
     d.u.copy_from_slice(&s.u);
     d.rho.copy_from_slice(&s.rho);
+    Geometry::Cartesian.rings(&s, &mut d);
     let smoothing = Smoothing {
         eta: c.kernel.eta(3),
         h_min: 0.0,
@@ -46,7 +49,7 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
         tree.refresh(&s.pos, &d.search_radius);
         let nb = tree.neighbours(&space, &s.pos, &d.search_radius);
         Ssph::default().weights(&s, &mut d, &eos);
-        density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing)
+        density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false)
             .expect("no failure")
             .expect("no overflow");
     }
@@ -76,7 +79,7 @@ fn engine(c: &mut Criterion) {
     c.bench_function("density pass", |b| {
         b.iter(|| {
             s.h.copy_from_slice(&h0);
-            density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing)
+            density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false)
                 .expect("no failure")
                 .expect("no overflow")
         })

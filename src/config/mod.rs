@@ -18,6 +18,9 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub struct Config {
     pub name: String,
     pub dimensions: usize,
+    /// Cartesian, or axisymmetric (r, z) in 2D.
+    #[serde(default)]
+    pub geometry: Geometry,
     pub scheme: Scheme,
     pub kernel: KernelConfig,
     pub viscosity: Viscosity,
@@ -107,32 +110,69 @@ pub struct Viscosity {
     pub balsara: bool,
 }
 
+/// What the coordinates mean.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Geometry {
+    #[default]
+    Cartesian,
+    /// 2D (r, z): axis 0 is the cylindrical radius r ≥ 0, axis 1 the
+    /// symmetry axis z; each particle is a ring and carries the ring's mass.
+    Axisymmetric,
+}
+
+impl Geometry {
+    pub const NAMES: [&'static str; 2] = ["cartesian", "axisymmetric"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Geometry::Cartesian => "cartesian",
+            Geometry::Axisymmetric => "axisymmetric",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Boundary {
     /// Vacuum: particles may leave.
     Open,
     Periodic,
+    /// The domain's lower face along the axis is a symmetry plane: the
+    /// particles see their mirror images across it and stay on its upper
+    /// side; the upper face is open. The axis r = 0 of an axisymmetric run.
+    Mirror,
 }
 
 impl Boundary {
-    pub const NAMES: [&'static str; 2] = ["open", "periodic"];
+    pub const NAMES: [&'static str; 3] = ["open", "periodic", "mirror"];
 
     pub fn name(self) -> &'static str {
         match self {
             Boundary::Open => "open",
             Boundary::Periodic => "periodic",
+            Boundary::Mirror => "mirror",
         }
     }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Domain {
-    /// Lower and upper corners; required along periodic axes.
+    /// Lower and upper corners; both required along periodic axes, `min`
+    /// along mirror axes (except the axis of an axisymmetric run, r = 0).
     pub min: Option<Vec<f64>>,
     pub max: Option<Vec<f64>>,
     /// One per axis.
     pub boundary: Vec<Boundary>,
+}
+
+impl Domain {
+    /// The mirror plane along `axis`, if that boundary is a mirror: the
+    /// lower face, or r = 0 where no lower corner is given (validation
+    /// allows that only for the axis of an axisymmetric run).
+    pub fn mirror_plane(&self, axis: usize) -> Option<f64> {
+        (self.boundary[axis] == Boundary::Mirror).then(|| self.min.as_ref().map_or(0.0, |m| m[axis]))
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -4,7 +4,7 @@
 
 pub mod lattice;
 
-use crate::config::{Body, Config, Deposit, Region, Thermal};
+use crate::config::{Body, Config, Deposit, Geometry, Region, Thermal};
 use crate::eos::EquationOfState;
 use crate::sph::particles::State;
 
@@ -52,10 +52,16 @@ fn anchor_and_bounds<const D: usize>(body: &Body, config: &Config) -> ([f64; D],
         }
         Region::Halfspace { point, .. } => (point.clone(), [f64::NEG_INFINITY; D], [f64::INFINITY; D]),
     };
-    if let (Some(dmin), Some(dmax)) = (&config.domain.min, &config.domain.max) {
-        for a in 0..D {
+    for a in 0..D {
+        if let Some(dmin) = &config.domain.min {
             lo[a] = lo[a].max(dmin[a]);
+        }
+        if let Some(dmax) = &config.domain.max {
             hi[a] = hi[a].min(dmax[a]);
+        }
+        // Nothing below a mirror plane (the axis r = 0 included).
+        if let Some(p) = config.domain.mirror_plane(a) {
+            lo[a] = lo[a].max(p);
         }
     }
     let anchor = std::array::from_fn(|a| reference[a] + 0.5 * s[a]);
@@ -114,7 +120,12 @@ pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
             s.id.push(s.id.len() as u64);
             s.body.push(b as u32);
             s.material.push(body.material as u32);
-            s.mass.push(rho * site);
+            // An axisymmetric particle is the ring swept by its site.
+            let ring = match config.geometry {
+                Geometry::Cartesian => 1.0,
+                Geometry::Axisymmetric => 2.0 * std::f64::consts::PI * x[0],
+            };
+            s.mass.push(rho * site * ring);
             s.pos.push(x);
             s.vel.push(v);
             s.u.push(u);
@@ -123,6 +134,13 @@ pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
         });
         if let Some(e) = error {
             return Err(e);
+        }
+        if s.len() > crate::tree::MAX_PARTICLES {
+            return Err(format!(
+                "the bodies up to `{}` hold more than {} particles, the most one process holds; use a coarser lattice",
+                body.name,
+                crate::tree::MAX_PARTICLES
+            ));
         }
         if s.len() == before {
             return Err(format!(

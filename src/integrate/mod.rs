@@ -28,14 +28,21 @@ pub fn kick<const D: usize>(s: &mut State<D>, half_dt: f64, evolve_density: bool
     }
 }
 
-/// Drift positions with the half-step velocities, wrapping periodic axes.
+/// Drift positions with the half-step velocities, wrapping periodic axes
+/// and reflecting particles that crossed a mirror plane.
 pub fn drift<const D: usize>(s: &mut State<D>, dt: f64, space: &Space<D>) {
-    (&mut s.pos, &s.vel).into_par_iter().for_each(|(x, v)| {
-        for k in 0..D {
-            x[k] += v[k] * dt;
-        }
-        space.wrap(x);
-    });
+    let mirrors = space.mirror_axes() != 0;
+    (&mut s.pos, &mut s.vel, &mut s.acc)
+        .into_par_iter()
+        .for_each(|(x, v, a)| {
+            for k in 0..D {
+                x[k] += v[k] * dt;
+            }
+            space.wrap(x);
+            if mirrors {
+                space.reflect(x, v, a);
+            }
+        });
 }
 
 /// The state at the end of the step as the force evaluation sees it:

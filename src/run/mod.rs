@@ -16,6 +16,7 @@ use crate::ic;
 use crate::io::IoError;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};
 use crate::sph::density::Smoothing;
+use crate::sph::geometry::{Geometry, SmoothedRadius};
 use crate::sph::{Disph, Failure, Scheme, Ssph};
 use crate::tree::Space;
 use crate::workflow::Workflow;
@@ -256,6 +257,9 @@ fn space<const D: usize>(c: &Config) -> Space<D> {
             }
         }
     }
+    for a in 0..D {
+        space.mirror[a] = c.domain.mirror_plane(a);
+    }
     space
 }
 
@@ -290,6 +294,10 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         },
         viscosity: (&c.viscosity).into(),
         gravity: c.gravity.as_ref().map(|g| std::array::from_fn(|a| g[a])),
+        geometry: match c.geometry {
+            crate::config::Geometry::Cartesian => Geometry::Cartesian,
+            crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(SmoothedRadius::new::<D, K>()),
+        },
     };
     let mut store = checkpoints::Store::open(
         &plan.checkpoint_dir,

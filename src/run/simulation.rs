@@ -6,6 +6,7 @@ use crate::eos::Eos;
 use crate::integrate;
 use crate::kernel::Kernel;
 use crate::sph::density::{self, Smoothing};
+use crate::sph::geometry::Geometry;
 use crate::sph::particles::{Derived, State};
 use crate::sph::viscosity::Viscosity;
 use crate::sph::{force, Failure, Scheme};
@@ -21,12 +22,13 @@ const SKIN: f64 = 1.06;
 /// fraction of the mean support since the last sort.
 const RESORT_FRACTION: f64 = 0.02;
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Settings<const D: usize> {
     pub cfl: f64,
     pub smoothing: Smoothing,
     pub viscosity: Viscosity,
     pub gravity: Option<[f64; D]>,
+    pub geometry: Geometry,
 }
 
 /// Seconds spent per part of the step.
@@ -180,6 +182,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         for (r, &h) in d.search_radius.iter_mut().zip(&s.h) {
             *r = SKIN * K::support(h);
         }
+        self.settings.geometry.rings(s, d);
         self.scheme.weights(s, d, &self.eos);
         // The lists of this evaluation; the old ones are freed before a new
         // search so that only one set is alive at a time.
@@ -193,7 +196,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             nb = self.tree.neighbours(&self.space, &s.pos, &d.search_radius);
             let t2 = Instant::now();
             self.timings.neighbours += (t2 - t1).as_secs_f64();
-            let outcome = density::pass::<D, K>(&self.space, &nb, s, d, self.settings.smoothing)?;
+            let axisymmetric = self.settings.geometry.is_axisymmetric();
+            let outcome = density::pass::<D, K>(&self.space, &nb, s, d, self.settings.smoothing, axisymmetric)?;
             self.timings.density += t2.elapsed().as_secs_f64();
             match outcome {
                 Ok(()) => break,

@@ -14,7 +14,7 @@ use super::particles::{Derived, State};
 use super::Failure;
 use crate::kernel::Kernel;
 use crate::tree::space::dot;
-use crate::tree::{Neighbours, Space};
+use crate::tree::{entry, Neighbours, Space};
 use rayon::prelude::*;
 
 /// Settings of the smoothing-length iteration.
@@ -36,15 +36,22 @@ pub struct Overflow(pub Vec<usize>);
 /// Runs the pass. On return `s.h`, `d.rho_sum`, `d.weight_sum`, `d.grad_h`,
 /// `d.div_v` and `d.curl_v` hold the new values, unless some particles
 /// overflowed.
+///
+/// In axisymmetric runs r̃ depends on h, so the grad-h coefficient is
+/// c_i = (h_i/(D ρ̄_i)) (∂w̄_i/∂h_i − w̄_i ∂ln r̃_i/∂h_i) / Ω_i, and the
+/// divergence is the one consistent with ρ = η/(2π r̃) (`sph::geometry`);
+/// in Cartesian runs ∂ln r̃/∂h = 0.
 pub fn pass<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     nb: &Neighbours,
     s: &mut State<D>,
     d: &mut Derived<D>,
     set: Smoothing,
+    axisymmetric: bool,
 ) -> Result<Result<(), Overflow>, Failure> {
     let (pos, mass) = (&s.pos, &s.mass);
     let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
+    let (ring_dh, hoop) = (&d.ring_dh, &d.hoop);
     // SSPH's weights are the masses: the weighted sums are the mass sums.
     let masses = w == mass;
     let outputs = (
@@ -64,18 +71,18 @@ pub fn pass<const D: usize, K: Kernel<D>>(
             Local::<D>::default,
             |local, (i, (h_out, rho_out, sum_out, c_out, div_out, curl_out, count_out))| {
                 local.gather(space, pos, i, nb.of(i), radius[i]);
-                let (h, rho, drho) = match solve_h::<D, K>(*h_out, mass[i], local, mass, radius[i], set, i) {
+                let (h, rho, drho) = match solve_h::<D, K>(*h_out, mass[i], local, |j| mass[j], radius[i], set, i) {
                     Ok(v) => v,
                     Err(e) => return Some(e),
                 };
                 let (sum, dsum) = if masses {
                     (rho, drho)
                 } else {
-                    mass_sums::<D, K>(h, w[i], local, w)
+                    weighted_sums::<D, K>(h, w[i], local, |j| w[j])
                 };
                 let scale = h / (D as f64 * rho);
                 let omega = 1.0 + scale * drho;
-                let c = scale * dsum / omega;
+                let c = scale * (dsum - sum * ring_dh[i]) / omega;
                 if !(omega.is_finite() && omega > 0.0 && c.is_finite()) {
                     let reason = "the smoothing-length correction is not positive";
                     return Some((
@@ -88,7 +95,16 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                         },
                     ));
                 }
-                let (div, curl) = div_curl::<D, K>(i, h, omega, rho, local, vel, mass);
+                let (div, curl) = div_curl::<D, K>(i, h, local, vel, mass);
+                let (div, curl) = if axisymmetric {
+                    // (1 − c) for the mass weights: κ/Ω with
+                    // κ = 1 + (h/2) ∂ln r̃/∂h, 3/2 on the axis.
+                    let norm = (1.0 - scale * (drho - rho * ring_dh[i]) / omega) / rho;
+                    (norm * div + hoop[i] * vel[i][0], norm * curl)
+                } else {
+                    let norm = 1.0 / (omega * rho);
+                    (norm * div, norm * curl)
+                };
                 (*h_out, *rho_out, *sum_out, *c_out, *div_out, *curl_out) = (h, rho, sum, c, div, curl);
                 let support = K::support(h);
                 *count_out = 1 + local.r.iter().filter(|&&r| r < support).count() as u32;
@@ -112,6 +128,8 @@ pub fn pass<const D: usize, K: Kernel<D>>(
 #[derive(Default)]
 struct Local<const D: usize> {
     j: Vec<u32>,
+    /// The mirror image each neighbour is seen in (0: itself).
+    image: Vec<u32>,
     r: Vec<f64>,
     dx: Vec<[f64; D]>,
 }
@@ -119,14 +137,17 @@ struct Local<const D: usize> {
 impl<const D: usize> Local<D> {
     fn gather(&mut self, space: &Space<D>, pos: &[[f64; D]], i: usize, nbrs: &[u32], radius: f64) {
         self.j.clear();
+        self.image.clear();
         self.r.clear();
         self.dx.clear();
         let r2max = radius * radius;
-        for &j in nbrs {
-            let dx = space.separation(&pos[i], &pos[j as usize]);
+        for &e in nbrs {
+            let (j, image) = entry(e);
+            let dx = space.separation(&pos[i], &space.image(&pos[j], image));
             let r2 = dot(&dx, &dx);
             if r2 < r2max {
-                self.j.push(j);
+                self.j.push(j as u32);
+                self.image.push(image);
                 self.r.push(r2.sqrt());
                 self.dx.push(dx);
             }
@@ -136,7 +157,12 @@ impl<const D: usize> Local<D> {
 
 /// Σ_j w_j W and Σ_j w_j ∂W/∂h, self term included.
 #[inline]
-fn mass_sums<const D: usize, K: Kernel<D>>(h: f64, mi: f64, local: &Local<D>, m: &[f64]) -> (f64, f64) {
+fn weighted_sums<const D: usize, K: Kernel<D>>(
+    h: f64,
+    mi: f64,
+    local: &Local<D>,
+    m: impl Fn(usize) -> f64,
+) -> (f64, f64) {
     let f = K::factors(h);
     let mut sum = mi * K::w(0.0, h);
     let mut dsum = mi * K::dw_dh(0.0, h);
@@ -144,7 +170,7 @@ fn mass_sums<const D: usize, K: Kernel<D>>(h: f64, mi: f64, local: &Local<D>, m:
     for (&j, &r) in local.j.iter().zip(&local.r) {
         if r < f.support {
             let (wk, dwdr) = K::w_dw_with(r, &f);
-            let mj = m[j as usize];
+            let mj = m(j as usize);
             sum += mj * wk;
             dsum -= mj * (D as f64 * wk + r * dwdr) * inv_h;
         }
@@ -160,7 +186,7 @@ fn solve_h<const D: usize, K: Kernel<D>>(
     h0: f64,
     wi: f64,
     local: &Local<D>,
-    w: &[f64],
+    w: impl Fn(usize) -> f64 + Copy,
     radius: f64,
     set: Smoothing,
     i: usize,
@@ -169,12 +195,12 @@ fn solve_h<const D: usize, K: Kernel<D>>(
     let target = wi * set.eta.powi(dim);
     let h_cap = (radius / K::GAMMA).min(set.h_max);
     let residual = |h: f64| {
-        let (sum, dsum) = mass_sums::<D, K>(h, wi, local, w);
+        let (sum, dsum) = weighted_sums::<D, K>(h, wi, local, w);
         let hd = h.powi(dim);
         (sum * hd - target, dsum * hd + D as f64 * sum * hd / h, sum, dsum)
     };
     let at = |h: f64| {
-        let (sum, dsum) = mass_sums::<D, K>(h, wi, local, w);
+        let (sum, dsum) = weighted_sums::<D, K>(h, wi, local, w);
         (h, sum, dsum)
     };
     let (mut lo, mut hi) = (set.h_min, f64::INFINITY);
@@ -235,16 +261,16 @@ fn solve_h<const D: usize, K: Kernel<D>>(
     ))
 }
 
-/// ∇·v_i = −(1/(Ω_i ρ̄_i)) Σ_j m_j v_ij·∇W_ij(h_i), and |∇×v_i| likewise.
-/// Mass-weighted in both schemes: the continuity equation of DISPH then
-/// conserves mass across shocks, which a pressure-weighted estimate does
-/// not where the pressure jumps by orders of magnitude.
+/// The raw sums of the velocity derivatives, −Σ_j m_j v_ij·∇W_ij(h_i) and
+/// |Σ_j m_j v_ij × ∇W_ij(h_i)|, normalised by the caller, e.g.
+/// ∇·v_i = −(1/(Ω_i ρ̄_i)) Σ_j m_j v_ij·∇W_ij. Mass-weighted in
+/// both schemes: the continuity equation of DISPH then conserves mass
+/// across shocks, which a pressure-weighted estimate does not where the
+/// pressure jumps by orders of magnitude.
 #[inline]
 fn div_curl<const D: usize, K: Kernel<D>>(
     i: usize,
     h: f64,
-    omega: f64,
-    rho: f64,
     local: &Local<D>,
     vel: &[[f64; D]],
     mass: &[f64],
@@ -252,15 +278,16 @@ fn div_curl<const D: usize, K: Kernel<D>>(
     let f = K::factors(h);
     let mut div = 0.0;
     let mut curl = [0.0f64; 3];
-    for ((&j, &r), dx) in local.j.iter().zip(&local.r).zip(&local.dx) {
+    for (((&j, &image), &r), dx) in local.j.iter().zip(&local.image).zip(&local.r).zip(&local.dx) {
         if r >= f.support || r == 0.0 {
             continue;
         }
         let j = j as usize;
         let g = mass[j] * K::dw_dr_with(r, &f) / r;
+        let vj = Space::<D>::image_vector(&vel[j], image);
         let mut dv = [0.0; D];
         for a in 0..D {
-            dv[a] = vel[i][a] - vel[j][a];
+            dv[a] = vel[i][a] - vj[a];
         }
         div += g * dot(&dv, dx);
         // (v_ij × r_ij); D is a compile-time constant here.
@@ -272,9 +299,5 @@ fn div_curl<const D: usize, K: Kernel<D>>(
             curl[2] += g * (dv[0] * dx[1] - dv[1] * dx[0]);
         }
     }
-    let scale = 1.0 / (omega * rho);
-    (
-        -scale * div,
-        scale * (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt(),
-    )
+    (-div, (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt())
 }

@@ -7,7 +7,7 @@ use super::particles::{Derived, State};
 use super::viscosity::Viscosity;
 use crate::kernel::{Factors, Kernel};
 use crate::tree::space::dot;
-use crate::tree::{Neighbours, Space};
+use crate::tree::{entry, Neighbours, Space};
 use rayon::prelude::*;
 
 /// Writes `s.acc`, `s.du` and `d.v_signal` (and `s.drho` where density is evolved).
@@ -29,14 +29,24 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         grad_h: &d.grad_h,
         vel: &d.vel,
         rho: &d.rho,
+        ring: &d.ring,
         sound_speed: &d.sound_speed,
         limiter: &d.av_limiter,
     };
+    let (hoop, weight_sum) = (&d.hoop, &d.weight_sum);
     (&mut s.acc, &mut s.du, &mut d.v_signal)
         .into_par_iter()
         .enumerate()
         .for_each(|(i, (acc, du, vsig))| {
             (*acc, *du, *vsig) = pair_sums::<D, K>(space, i, nb.of(i), &inputs, av);
+            if hoop[i] != 0.0 {
+                // Axisymmetric hoop term (`sph::geometry`): P ΔV / m =
+                // g w̄ w / m in either scheme.
+                let p = &inputs;
+                let f = p.coef[i] * weight_sum[i] * p.weight[i] / p.mass[i] * hoop[i];
+                acc[0] += f;
+                *du -= f * p.vel[i][0];
+            }
         });
     if evolve_density {
         // Continuity: dρ/dt = −ρ ∇·v.
@@ -56,6 +66,8 @@ struct Inputs<'a, const D: usize> {
     grad_h: &'a [f64],
     vel: &'a [[f64; D]],
     rho: &'a [f64],
+    /// Ring factor: ρ · ring is the density the planar sums see.
+    ring: &'a [f64],
     sound_speed: &'a [f64],
     limiter: &'a [f64],
 }
@@ -76,9 +88,9 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
     let mut du_pressure = 0.0;
     let mut du_visc = 0.0;
     let mut vsig_max = 2.0 * c[i];
-    for &j in nbrs {
-        let j = j as usize;
-        let dx = space.separation(&pos[i], &pos[j]);
+    for &e in nbrs {
+        let (j, image) = entry(e);
+        let dx = space.separation(&pos[i], &space.image(&pos[j], image));
         let r2 = dot(&dx, &dx);
         let fj = &p.factors[j];
         let support_j = fj.support;
@@ -89,9 +101,10 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
         let inv_r = 1.0 / r;
         let gi = K::dw_dr_with(r, &fi) * inv_r;
         let gj = K::dw_dr_with(r, fj) * inv_r;
+        let vj = Space::<D>::image_vector(&vel[j], image);
         let mut dv = [0.0; D];
         for a in 0..D {
-            dv[a] = vel[i][a] - vel[j][a];
+            dv[a] = vel[i][a] - vj[a];
         }
         let vdotr = dot(&dv, &dx);
         // Pressure (or DISPH volume) terms, with the grad-h corrections:
@@ -106,7 +119,8 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
             let wij = vdotr / r;
             let vsig = av.signal(c[i], c[j], wij);
             vsig_max = vsig_max.max(vsig);
-            let pi = av.pi(vsig, wij, 0.5 * (rho[i] + rho[j]), 0.5 * (lim[i] + lim[j]));
+            let rho_ij = 0.5 * (rho[i] * p.ring[i] + rho[j] * p.ring[j]);
+            let pi = av.pi(vsig, wij, rho_ij, 0.5 * (lim[i] + lim[j]));
             visc = mass[j] * pi * 0.5 * (gi + gj);
             du_visc += 0.5 * visc * vdotr;
         } else {

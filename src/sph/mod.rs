@@ -15,6 +15,7 @@
 pub mod density;
 pub mod disph;
 pub mod force;
+pub mod geometry;
 pub mod particles;
 pub mod ssph;
 pub mod viscosity;

@@ -35,7 +35,7 @@ pub struct Derived<const D: usize> {
     pub sound_speed: Vec<f64>,
     /// Scheme weight: the mass (SSPH) or Y = p^α ΔV (DISPH).
     pub weight: Vec<f64>,
-    /// Kernel sum of the masses, ρ̄, which sets h.
+    /// Kernel sum of the masses, ρ̄ (the areal density η in axisymmetric runs).
     pub rho_sum: Vec<f64>,
     /// Kernel sum of the weights: ρ̄ (SSPH) or ȳ (DISPH).
     pub weight_sum: Vec<f64>,
@@ -53,6 +53,11 @@ pub struct Derived<const D: usize> {
     pub search_radius: Vec<f64>,
     /// Neighbours inside the support H_i, the particle itself included.
     pub neighbour_count: Vec<u32>,
+    /// Ring factor 2π r̃ (axisymmetric) or 1, ∂ln r̃/∂h or 0, and the
+    /// hoop coefficient r̃'/r̃ or 0 (see `sph::geometry`).
+    pub ring: Vec<f64>,
+    pub ring_dh: Vec<f64>,
+    pub hoop: Vec<f64>,
 }
 
 impl<const D: usize> State<D> {
@@ -105,6 +110,9 @@ impl<const D: usize> Derived<D> {
             &mut self.av_limiter,
             &mut self.v_signal,
             &mut self.search_radius,
+            &mut self.ring,
+            &mut self.ring_dh,
+            &mut self.hoop,
         ] {
             v.resize(n, 0.0);
         }

@@ -42,10 +42,24 @@ pub struct Tree<const D: usize> {
 /// One walk group's rows: per-particle spans into its list, and the list.
 type GroupLists = (Vec<(u32, u32)>, Vec<u32>);
 
+/// Neighbour entries hold the particle index in their low bits and, in the
+/// top three, the mirror image it is seen in (0: the particle itself; see
+/// [`Space::images`]).
+pub const IMAGE_SHIFT: u32 = 29;
+/// Particles one process can hold, so that indices fit beside the image.
+pub const MAX_PARTICLES: usize = 1 << IMAGE_SHIFT;
+
+/// The particle index and mirror image of a neighbour entry.
+#[inline(always)]
+pub fn entry(e: u32) -> (usize, u32) {
+    ((e & (MAX_PARTICLES as u32 - 1)) as usize, e >> IMAGE_SHIFT)
+}
+
 /// Neighbour lists, stored as the walk groups produced them (no copy into
 /// one array, which would double the peak memory): the neighbours of
 /// particle `i` are `lists[group][span[i].0..span[i].1]`, in increasing
-/// index (Morton) order, without `i` itself.
+/// index (Morton) order, without `i` itself, followed by any mirror images
+/// in the same order.
 #[derive(Clone, Debug, Default)]
 pub struct Neighbours {
     /// First particle of each group, ascending.
@@ -307,43 +321,56 @@ impl<const D: usize> Tree<D> {
     }
 
     /// All pairs with r_ij < max(R_i, R_j) (`radius` = R, as given to the
-    /// last `refresh`), one compressed row per particle.
+    /// last `refresh`), one compressed row per particle: first the
+    /// particles themselves, then the mirror images, image by image (see
+    /// [`entry`]).
     pub fn neighbours(&self, space: &Space<D>, pos: &[[f64; D]], radius: &[f64]) -> Neighbours {
         let fast = self.images_are_uniform(space);
+        let images: Vec<u32> = std::iter::once(0).chain(space.images()).collect();
         let rows: Vec<GroupLists> = self
             .groups
             .par_iter()
-            .map_init(Vec::new, |candidates: &mut Vec<(u32, [f64; D])>, &l| {
+            .map_init(Vec::new, |candidates: &mut Vec<Vec<(u32, [f64; D])>>, &l| {
                 let leaf = &self.nodes[l as usize];
-                candidates.clear();
-                self.candidate_leaves(space, leaf, candidates);
+                // Images are found by reflecting the group instead of the
+                // tree: |x_i − R(x_j)| = |R(x_i) − x_j|.
+                candidates.resize_with(images.len(), Vec::new);
+                for (found, &image) in candidates.iter_mut().zip(&images) {
+                    let (lo, hi) = reflect_box(space, &leaf.lo, &leaf.hi, image);
+                    found.clear();
+                    self.candidate_leaves(space, &lo, &hi, leaf.rmax, found);
+                }
                 let mut spans = Vec::with_capacity((leaf.end - leaf.start) as usize);
                 let mut list = Vec::new();
                 for i in leaf.start as usize..leaf.end as usize {
                     let before = list.len();
-                    let (xi, ri) = (&pos[i], radius[i]);
-                    for (c, shift) in candidates.iter() {
-                        let c = &self.nodes[*c as usize];
-                        let range = c.start as usize..c.end as usize;
-                        if fast {
-                            // Skip leaves out of reach of this particle.
-                            let mut d2 = 0.0;
-                            for a in 0..D {
-                                let x = xi[a] - shift[a];
-                                let g = (c.lo[a] - x).max(x - c.hi[a]).max(0.0);
-                                d2 += g * g;
-                            }
-                            let reach = ri.max(c.rmax);
-                            if d2 >= reach * reach {
-                                continue;
-                            }
-                            push_within(xi, ri, i, range, shift, pos, radius, &mut list);
-                        } else {
-                            for j in range {
-                                let d = space.separation(xi, &pos[j]);
-                                let r = ri.max(radius[j]);
-                                if j != i && space::dot(&d, &d) < r * r {
-                                    list.push(j as u32);
+                    let ri = radius[i];
+                    for (found, &image) in candidates.iter().zip(&images) {
+                        let xi = space.image(&pos[i], image);
+                        for (c, shift) in found {
+                            let c = &self.nodes[*c as usize];
+                            let range = c.start as usize..c.end as usize;
+                            if fast {
+                                // Skip leaves out of reach of this particle.
+                                let mut d2 = 0.0;
+                                for a in 0..D {
+                                    let x = xi[a] - shift[a];
+                                    let g = (c.lo[a] - x).max(x - c.hi[a]).max(0.0);
+                                    d2 += g * g;
+                                }
+                                let reach = ri.max(c.rmax);
+                                if d2 >= reach * reach {
+                                    continue;
+                                }
+                                push_within(&xi, ri, i, image, range, shift, pos, radius, &mut list);
+                            } else {
+                                for j in range {
+                                    let d = space.separation(&xi, &pos[j]);
+                                    let r = ri.max(radius[j]);
+                                    let r2 = space::dot(&d, &d);
+                                    if r2 < r * r && (j != i || (image != 0 && r2 > 0.0)) {
+                                        list.push(j as u32 | image << IMAGE_SHIFT);
+                                    }
                                 }
                             }
                         }
@@ -386,18 +413,26 @@ impl<const D: usize> Tree<D> {
         })
     }
 
-    /// Leaves that may hold neighbours of particles in `leaf`, in key order,
-    /// each with the periodic image shift that brings it closest.
-    fn candidate_leaves(&self, space: &Space<D>, leaf: &Node<D>, out: &mut Vec<(u32, [f64; D])>) {
+    /// Leaves that may hold neighbours of particles in the box `lo..hi`
+    /// with search radii up to `rmax`, in key order, each with the periodic
+    /// image shift that brings it closest.
+    fn candidate_leaves(
+        &self,
+        space: &Space<D>,
+        lo: &[f64; D],
+        hi: &[f64; D],
+        rmax: f64,
+        out: &mut Vec<(u32, [f64; D])>,
+    ) {
         let mut stack = vec![0u32];
         while let Some(k) = stack.pop() {
             let node = &self.nodes[k as usize];
             let mut d2 = 0.0;
             for a in 0..D {
-                let g = space.gap(a, leaf.lo[a], leaf.hi[a], node.lo[a], node.hi[a]);
+                let g = space.gap(a, lo[a], hi[a], node.lo[a], node.hi[a]);
                 d2 += g * g;
             }
-            let r = leaf.rmax.max(node.rmax);
+            let r = rmax.max(node.rmax);
             if d2 >= r * r {
                 continue;
             }
@@ -406,7 +441,7 @@ impl<const D: usize> Tree<D> {
                 for a in 0..D {
                     let l = space.period[a];
                     if l > 0.0 {
-                        let gap = |s: f64| (node.lo[a] + s - leaf.hi[a]).max(leaf.lo[a] - node.hi[a] - s).max(0.0);
+                        let gap = |s: f64| (node.lo[a] + s - hi[a]).max(lo[a] - node.hi[a] - s).max(0.0);
                         let best = [0.0, l, -l]
                             .into_iter()
                             .min_by(|x, y| gap(*x).total_cmp(&gap(*y)))
@@ -425,14 +460,26 @@ impl<const D: usize> Tree<D> {
     }
 }
 
+/// The box `lo..hi` reflected across the mirror planes in `image`.
+fn reflect_box<const D: usize>(space: &Space<D>, lo: &[f64; D], hi: &[f64; D], image: u32) -> ([f64; D], [f64; D]) {
+    let (a, b) = (space.image(lo, image), space.image(hi, image));
+    (
+        std::array::from_fn(|k| a[k].min(b[k])),
+        std::array::from_fn(|k| a[k].max(b[k])),
+    )
+}
+
 /// Appends the j in `range` with |x_i − (x_j + shift)| < max(R_i, R_j),
 /// branch-free: each candidate is written, and kept only when it qualifies.
+/// `xi` is particle i's position in `image`, where i's own image is a
+/// neighbour unless it lies on the plane.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn push_within<const D: usize>(
     xi: &[f64; D],
     ri: f64,
     i: usize,
+    image: u32,
     range: std::ops::Range<usize>,
     shift: &[f64; D],
     pos: &[[f64; D]],
@@ -452,8 +499,8 @@ fn push_within<const D: usize>(
                 r2 += d * d;
             }
             let r = ri.max(radius[j]);
-            buf[n] = j as u32;
-            n += usize::from(r2 < r * r && j != i);
+            buf[n] = j as u32 | image << IMAGE_SHIFT;
+            n += usize::from(r2 < r * r && (j != i || (image != 0 && r2 > 0.0)));
         }
         list.extend_from_slice(&buf[..n]);
         start = stop;
@@ -481,13 +528,18 @@ mod tests {
     fn brute<const D: usize>(space: &Space<D>, pos: &[[f64; D]], r: &[f64]) -> Vec<Vec<u32>> {
         (0..pos.len())
             .map(|i| {
-                (0..pos.len())
-                    .filter(|&j| {
-                        let d = space.separation(&pos[i], &pos[j]);
-                        let rr = r[i].max(r[j]);
-                        j != i && space::dot(&d, &d) < rr * rr
+                std::iter::once(0)
+                    .chain(space.images())
+                    .flat_map(|image| {
+                        (0..pos.len())
+                            .filter(move |&j| {
+                                let d = space.separation(&pos[i], &space.image(&pos[j], image));
+                                let rr = r[i].max(r[j]);
+                                let r2 = space::dot(&d, &d);
+                                (j != i || image != 0) && r2 > 0.0 && r2 < rr * rr
+                            })
+                            .map(move |j| j as u32 | image << IMAGE_SHIFT)
                     })
-                    .map(|j| j as u32)
                     .collect()
             })
             .collect()
@@ -569,6 +621,7 @@ mod tests {
             Space::<2> {
                 min: [0.0; 2],
                 period: [1.0, 1.0],
+                mirror: [None; 2],
             },
             500,
             4,
@@ -577,10 +630,37 @@ mod tests {
             Space::<3> {
                 min: [0.0; 3],
                 period: [1.0, 0.0, 1.0],
+                mirror: [None; 3],
             },
             700,
             5,
         );
+    }
+
+    #[test]
+    fn neighbour_lists_see_mirror_images() {
+        // The axis of an axisymmetric run, and two symmetry planes with a
+        // periodic axis beside them.
+        check(
+            Space::<2> {
+                min: [0.0; 2],
+                period: [0.0; 2],
+                mirror: [Some(0.0), None],
+            },
+            500,
+            6,
+        );
+        check(
+            Space::<3> {
+                min: [0.0; 3],
+                period: [0.0, 0.0, 1.0],
+                mirror: [Some(0.0), Some(0.0), None],
+            },
+            700,
+            7,
+        );
+        let (j, image) = entry(41 | 3 << IMAGE_SHIFT);
+        assert_eq!((j, image), (41, 3));
     }
 
     #[test]

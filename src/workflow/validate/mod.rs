@@ -136,6 +136,7 @@ pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<C
     Some(Config {
         name: sim.name,
         dimensions: sim.dimensions,
+        geometry: sim.geometry,
         scheme: sim.scheme,
         kernel: sim.kernel,
         viscosity: sim.viscosity,

@@ -1,7 +1,7 @@
-//! `simulation "name" { dimensions, scheme, kernel, viscosity, domain, gravity }`.
+//! `simulation "name" { dimensions, geometry, scheme, kernel, viscosity, domain, gravity }`.
 
 use super::reader::{self, block_name, BlockReader};
-use crate::config::{Boundary, Domain, KernelConfig, Scheme, Smoothing, SsphDensity, Viscosity};
+use crate::config::{Boundary, Domain, Geometry, KernelConfig, Scheme, Smoothing, SsphDensity, Viscosity};
 use crate::kernel::KernelKind;
 use crate::workflow::ast::{Entry, ValueKind};
 use crate::workflow::diagnostics::{Diagnostic, Diagnostics};
@@ -10,6 +10,7 @@ use crate::workflow::units::Dim;
 pub struct Simulation {
     pub name: String,
     pub dimensions: usize,
+    pub geometry: Geometry,
     pub scheme: Scheme,
     pub kernel: KernelConfig,
     pub viscosity: Viscosity,
@@ -50,6 +51,7 @@ pub fn resolve(e: &Entry, diags: &mut Diagnostics) -> Option<Simulation> {
                 None
             }
         });
+    let geometry_entry = r.get("geometry");
     let scheme = r.get("scheme").map_or(
         Some(Scheme::Ssph {
             density: SsphDensity::Summation,
@@ -77,21 +79,41 @@ pub fn resolve(e: &Entry, diags: &mut Diagnostics) -> Option<Simulation> {
     let gravity_entry = r.get("gravity");
     r.finish(diags);
     let dim = dimensions?;
+    let geometry = match geometry_entry {
+        Some(g) => geometry(g, dim, diags)?,
+        None => Geometry::Cartesian,
+    };
     let domain = match domain_entry {
-        Some(d) => domain(d, dim, diags),
+        Some(d) => domain(d, dim, geometry, diags),
         None => Some(Domain {
             min: None,
             max: None,
-            boundary: vec![Boundary::Open; dim],
+            boundary: default_boundaries(dim, geometry),
         }),
     };
     let gravity = match gravity_entry {
         Some(g) => Some(reader::vector(g, Dim::ACCELERATION, dim, diags)?),
         None => None,
     };
+    if let (Geometry::Axisymmetric, Some(g), Some(e)) = (geometry, &gravity, gravity_entry) {
+        if g[0] != 0.0 {
+            diags.push(
+                Diagnostic::error(
+                    e.value.as_ref().expect("read").span,
+                    format!(
+                        "axisymmetric gravity must point along the axis z, found a radial component {} m/s²",
+                        g[0]
+                    ),
+                )
+                .with_hint("write it as (0, -9.81 m/s^2)"),
+            );
+            return None;
+        }
+    }
     Some(Simulation {
         name: name?,
         dimensions: dim,
+        geometry,
         scheme: scheme?,
         kernel: kernel?,
         viscosity: viscosity?,
@@ -205,9 +227,40 @@ fn viscosity(e: &Entry, diags: &mut Diagnostics) -> Option<Viscosity> {
     })
 }
 
+/// `geometry cartesian|axisymmetric`; axisymmetric needs 2 dimensions.
+fn geometry(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Geometry> {
+    reader::no_block(e, diags);
+    let g = match reader::word(e, &Geometry::NAMES, diags)? {
+        "axisymmetric" => Geometry::Axisymmetric,
+        _ => Geometry::Cartesian,
+    };
+    if g == Geometry::Axisymmetric && dim != 2 {
+        diags.push(
+            Diagnostic::error(
+                e.value.as_ref().expect("read").span,
+                format!("`geometry axisymmetric` needs `dimensions 2` (r, z), found {dim}"),
+            )
+            .with_hint("use `dimensions 2` with x as the radius r and y as the axis z"),
+        );
+        return None;
+    }
+    Some(g)
+}
+
+/// Open on every axis, except that the axis r = 0 of an axisymmetric run
+/// is a mirror.
+fn default_boundaries(dim: usize, geometry: Geometry) -> Vec<Boundary> {
+    let mut b = vec![Boundary::Open; dim];
+    if geometry == Geometry::Axisymmetric {
+        b[0] = Boundary::Mirror;
+    }
+    b
+}
+
 fn boundaries(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Vec<Boundary>> {
     let parse = |w: &str| match w {
         "periodic" => Boundary::Periodic,
+        "mirror" => Boundary::Mirror,
         _ => Boundary::Open,
     };
     let v = e.value.as_ref();
@@ -230,13 +283,14 @@ fn boundaries(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Vec<Boun
     }
 }
 
-fn domain(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Domain> {
+fn domain(e: &Entry, dim: usize, geometry: Geometry, diags: &mut Diagnostics) -> Option<Domain> {
     reader::no_value(e, diags);
     let block = reader::block(e, "domain { min (0, 0) max (1, 1) boundary periodic }", diags)?;
     let mut r = BlockReader::new(block, "`domain`", diags);
     let min_e = r.get("min");
     let max_e = r.get("max");
-    let boundary = r.get("boundary").map_or(Some(vec![Boundary::Open; dim]), |b| {
+    let boundary_e = r.get("boundary");
+    let boundary = boundary_e.map_or(Some(default_boundaries(dim, geometry)), |b| {
         reader::no_block(b, diags);
         boundaries(b, dim, diags)
     });
@@ -273,5 +327,36 @@ fn domain(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Domain> {
     ) else {
         return None;
     };
+    let at = boundary_e.map_or(block.span, |b| b.value.as_ref().map_or(b.key.span, |v| v.span));
+    if geometry == Geometry::Axisymmetric {
+        if boundary[0] != Boundary::Mirror {
+            diags.push(
+                Diagnostic::error(at, format!("the radius axis of an axisymmetric run is bounded by the axis r = 0: its boundary must be `mirror`, found `{}`", boundary[0].name()))
+                    .with_hint("write `boundary [mirror, open]`, or leave `boundary` out"),
+            );
+            return None;
+        }
+        if let (Some(lo), Some(m)) = (&min, min_e) {
+            if lo[0] != 0.0 {
+                diags.push(
+                    Diagnostic::error(
+                        m.value.as_ref().expect("read").span,
+                        format!(
+                            "an axisymmetric domain starts at the axis, r = 0; found min r = {} m",
+                            lo[0]
+                        ),
+                    )
+                    .with_hint("set the first component of `min` to 0"),
+                );
+                return None;
+            }
+        }
+    } else if boundary.contains(&Boundary::Mirror) && min.is_none() {
+        diags.push(
+            Diagnostic::error(at, "a mirror boundary is the domain's lower face: it needs `min`")
+                .with_hint("add `min (...)` to `domain`; the mirror plane is min along each mirror axis"),
+        );
+        return None;
+    }
     Some(Domain { min, max, boundary })
 }
