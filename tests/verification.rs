@@ -71,6 +71,112 @@ fn sedov_2d_shock_radius() {
     }
 }
 
+/// Total energy Σ m (v²/2 + u) of a snapshot.
+fn total_energy(snap: &ejecta::io::Snapshot) -> f64 {
+    let (m, u) = (f64s(snap, "Masses"), f64s(snap, "InternalEnergy"));
+    let v = f64s(snap, "Velocities");
+    let dim = v.len() / m.len();
+    (0..m.len())
+        .map(|i| m[i] * (0.5 * v[dim * i..dim * (i + 1)].iter().map(|c| c * c).sum::<f64>() + u[i]))
+        .sum()
+}
+
+/// The 3D spherical blast on an axisymmetric (r, z) particle set: the shock
+/// radius follows the 3D solution (ξ0 = 1.1517 for γ = 5/3), and the ring
+/// masses conserve the deposited energy.
+#[test]
+fn sedov_rz_shock_radius_follows_the_3d_solution() {
+    let expected = analysis::sedov_radius(1.0, 1.0, 0.1, 3, 5.0 / 3.0);
+    assert!((expected - 0.4585).abs() < 1e-3);
+    for s in SCHEMES {
+        let (_t, dir) = run("workflows/verification/sedov_rz.ej", &[&scheme(s)], &[]);
+        let snap = snapshot(&dir, 2);
+        let r = column(&snap, "Coordinates", 0);
+        let z = column(&snap, "Coordinates", 1);
+        assert!(r.iter().all(|&r| r >= 0.0), "{s}: a particle crossed the axis");
+        let dist: Vec<f64> = r.iter().zip(&z).map(|(r, z)| r.hypot(*z)).collect();
+        let radius = analysis::shock_radius_binned(&dist, f64s(&snap, "Density"), 1.0, 64);
+        let err = radius / expected - 1.0;
+        let energy = total_energy(&snap) - 1.0;
+        println!(
+            "sedov_rz {s}: shock radius {radius:.4} vs {expected:.4} ({:+.2}%), energy error {energy:+.1e}",
+            100.0 * err
+        );
+        // Measured: -0.5% (ssph), -0.8% (disph); energy +1e-4, +2e-3.
+        assert!(err.abs() < 0.03, "{s}: radius {radius} vs {expected}");
+        assert!(energy.abs() < 5e-3, "{s}: energy error {energy}");
+    }
+}
+
+/// A uniform gas at rest in (r, z): the summed density of the column next
+/// to the axis matches the bulk (the kernel-smoothed radius corrects the
+/// mirror images' excess), the flow stays quiet, and the axis column's
+/// density drifts by a bounded amount as the lattice relaxes.
+#[test]
+fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
+    for s in SCHEMES {
+        let (_t, dir) = run("tests/data/workflows/rest_rz.ej", &[&scheme(s)], &[]);
+        let column_mean = |snap: &ejecta::io::Snapshot, lo: f64, hi: f64| {
+            let (r, z) = (column(snap, "Coordinates", 0), column(snap, "Coordinates", 1));
+            let rho = f64s(snap, "Density");
+            let sel: Vec<f64> = (0..rho.len())
+                .filter(|&i| (lo..hi).contains(&r[i]) && z[i].abs() < 0.3)
+                .map(|i| rho[i])
+                .collect();
+            sel.iter().sum::<f64>() / sel.len() as f64
+        };
+        let first = snapshot(&dir, 0);
+        let (axis0, bulk0) = (column_mean(&first, 0.0, 0.02), column_mean(&first, 0.1, 0.2));
+        let last = snapshot(&dir, 2);
+        let axis = column_mean(&last, 0.0, 0.02);
+        let v = f64s(&last, "Velocities");
+        let vmax = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let c0 = (5.0f64 / 3.0).sqrt();
+        println!(
+            "rest_rz {s}: axis/bulk density at t = 0 {:.4}, axis density at t = 0.2 {axis:.4}, max speed {:.1e} c0",
+            axis0 / bulk0,
+            vmax / c0
+        );
+        // Measured: 0.9996 (ssph; 1 for the evolved density of disph).
+        assert!((axis0 / bulk0 - 1.0).abs() < 2e-3, "{s}: axis {axis0} bulk {bulk0}");
+        // Measured: 1.154 (ssph), 1.056 (disph) after the relaxation near the axis.
+        let drift = if s == "ssph" { 0.2 } else { 0.08 };
+        assert!((axis - 1.0).abs() < drift, "{s}: axis column density {axis}");
+        assert!(vmax < 0.02 * c0, "{s}: max speed {vmax}");
+    }
+}
+
+/// Mirror boundaries: the 2D Sedov blast on the quarter of its box behind
+/// two mirror planes through the centre gives the full box's shock radius.
+#[test]
+fn sedov_2d_quarter_with_mirror_planes_matches_the_full_box() {
+    let expected = analysis::sedov_radius(1.0, 1.0, 0.1, 2, 5.0 / 3.0);
+    let radius_of = |workflow: &str| {
+        let (_t, dir) = run(workflow, &[], &[]);
+        let snap = snapshot(&dir, 2);
+        let x = column(&snap, "Coordinates", 0);
+        let y = column(&snap, "Coordinates", 1);
+        assert!(x.iter().chain(&y).all(|&c| c >= 0.5) || !workflow.contains("quarter"));
+        let r: Vec<f64> = x.iter().zip(&y).map(|(x, y)| (x - 0.5).hypot(y - 0.5)).collect();
+        let scale = if workflow.contains("quarter") { 4.0 } else { 1.0 };
+        (
+            analysis::shock_radius_binned(&r, f64s(&snap, "Density"), 1.0, 64),
+            scale * total_energy(&snap),
+        )
+    };
+    let (full, e_full) = radius_of("workflows/verification/sedov_2d.ej");
+    let (quarter, e_quarter) = radius_of("tests/data/workflows/sedov_2d_quarter.ej");
+    println!(
+        "sedov_2d quarter: shock radius {quarter:.4}, full box {full:.4}, exact {expected:.4}; energies {e_quarter:.5} / {e_full:.5}"
+    );
+    assert!((quarter / full - 1.0).abs() < 0.01, "quarter {quarter} vs full {full}");
+    assert!(
+        (quarter / expected - 1.0).abs() < 0.04,
+        "quarter {quarter} vs {expected}"
+    );
+    assert!((e_quarter - 1.0).abs() < 1e-3, "quarter-box energy {e_quarter}");
+}
+
 #[test]
 fn square_2d_disph_keeps_pressure_uniform_and_the_square_square() {
     let mut figures = Vec::new();

@@ -4,7 +4,7 @@
 //! Plain functions on snapshots; the scene's geometry comes from the
 //! resolved configuration stored in them.
 
-use crate::config::{Config, Profile, Region};
+use crate::config::{Config, Geometry, Profile, Region};
 use crate::io::Snapshot;
 
 /// The geometry of a vertical impact: a spherical projectile moving down
@@ -16,6 +16,8 @@ pub struct Scene {
     pub center: [f64; 3],
     /// Projectile radius a (m).
     pub radius: f64,
+    /// Impact speed at the projectile's centre (m/s).
+    pub speed: f64,
     /// Height of the target's top surface (m).
     pub surface: f64,
     /// Target lattice spacing along the horizontal axes (m).
@@ -24,6 +26,10 @@ pub struct Scene {
     pub target: u32,
     /// Reference density per material (kg/m³), NaN where the EOS has none.
     pub rho0: Vec<f64>,
+    /// Whole scene over simulated part: 2^k for k mirror planes in
+    /// Cartesian runs (a quarter domain counts 4 times), 1 otherwise;
+    /// axisymmetric particles already carry their rings' masses.
+    pub symmetry: f64,
 }
 
 impl Scene {
@@ -62,10 +68,17 @@ impl Scene {
             .ok_or("the scene has no target with a flat top (a box, or a half-space with an upward normal)")?;
         let mut c3 = [0.0; 3];
         c3[..d].copy_from_slice(&center[..d]);
+        let speed = c.bodies[pi]
+            .velocity
+            .iter()
+            .map(|v| v.at(center).powi(2))
+            .sum::<f64>()
+            .sqrt();
         Ok(Scene {
             dimensions: d,
             center: c3,
             radius: *radius,
+            speed,
             surface,
             spacing: target.lattice.spacing[0],
             projectile: pi as u32,
@@ -75,6 +88,13 @@ impl Scene {
                 .iter()
                 .map(|m| m.eos.reference_density().unwrap_or(f64::NAN))
                 .collect(),
+            symmetry: match c.geometry {
+                Geometry::Axisymmetric => 1.0,
+                Geometry::Cartesian => (0..d)
+                    .filter(|&a| c.domain.mirror_plane(a).is_some())
+                    .map(|_| 2.0)
+                    .product(),
+            },
         })
     }
 
@@ -89,6 +109,16 @@ impl Scene {
     fn height(&self, x: &[f64]) -> f64 {
         x[self.dimensions - 1]
     }
+
+    /// Depth range of P_cc in units of a (Pierazzo et al. 2008): 0–0.6 at
+    /// 5 km/s, 0–1.2 at 20 km/s; the nearer of the two in between.
+    pub fn contact_depth(&self) -> f64 {
+        if self.speed < 12.5e3 {
+            0.6
+        } else {
+            1.2
+        }
+    }
 }
 
 fn f64s<'a>(s: &'a Snapshot, name: &str) -> Result<&'a [f64], String> {
@@ -102,9 +132,10 @@ fn u32s<'a>(s: &'a Snapshot, name: &str) -> Result<&'a [u32], String> {
         .ok_or_else(|| format!("the snapshot has no {name} field"))
 }
 
-/// Peak pressure of the target's tracer particles on the axis (the column
-/// within one lattice spacing of it), against their initial depth d below
-/// the surface in units of a. Sorted by depth.
+/// Peak pressure of the target's tracer particles near the axis (initially
+/// within `band` of it; one lattice spacing is the column on the axis),
+/// against their initial depth d below the surface in units of a. Sorted
+/// by depth.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PeakProfile {
     pub depth_over_a: Vec<f64>,
@@ -118,7 +149,7 @@ pub struct PeakProfile {
 /// `initial` is the snapshot at t = 0 (tracer depths), `last` any later one
 /// (peak pressures are maxima over the run so far). Snapshots are in id
 /// order, so rows match.
-pub fn peak_profile(scene: &Scene, initial: &Snapshot, last: &Snapshot) -> Result<PeakProfile, String> {
+pub fn peak_profile(scene: &Scene, initial: &Snapshot, last: &Snapshot, band: f64) -> Result<PeakProfile, String> {
     let x0 = f64s(initial, "Coordinates")?;
     let body = u32s(initial, "BodyID")?;
     let p0 = f64s(initial, "Pressure")?;
@@ -127,7 +158,7 @@ pub fn peak_profile(scene: &Scene, initial: &Snapshot, last: &Snapshot) -> Resul
         return Err("the snapshots hold different particles".into());
     }
     let mut rows: Vec<(f64, f64, f64)> = (0..body.len())
-        .filter(|&i| body[i] == scene.target && scene.off_axis(&x0[3 * i..3 * i + 3]) < scene.spacing)
+        .filter(|&i| body[i] == scene.target && scene.off_axis(&x0[3 * i..3 * i + 3]) < band)
         .map(|i| {
             let depth = (scene.surface - scene.height(&x0[3 * i..3 * i + 3])) / scene.radius;
             (depth, peak[i], p0[i])
@@ -191,11 +222,12 @@ impl PeakProfile {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
     pub time: f64,
-    /// J (per unit length in 2D).
+    /// J: per unit length in planar 2D; of the whole scene in axisymmetric
+    /// and mirrored runs.
     pub kinetic: f64,
     pub internal: f64,
     /// Target mass above the pre-impact surface moving upward (kg; per
-    /// unit length in 2D).
+    /// unit length in planar 2D).
     pub ejected_mass: f64,
     /// Depth of the cavity floor on the axis below the pre-impact surface:
     /// the top of the material (any body) at or above half its reference
@@ -300,11 +332,12 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
             radius = radius.min(r);
         }
     }
+    let whole = scene.symmetry;
     Ok(Frame {
         time: s.header.time,
-        kinetic,
-        internal,
-        ejected_mass: ejected,
+        kinetic: whole * kinetic,
+        internal: whole * internal,
+        ejected_mass: whole * ejected,
         crater_depth: if top.is_finite() { (-top).max(0.0) } else { 0.0 },
         crater_radius: if radius.is_finite() { radius } else { 0.0 },
         contact: contact(scene, x, m, body),
@@ -344,7 +377,9 @@ mod tests {
             spacing: 1.0,
             projectile: 0,
             target: 1,
+            speed: 5e3,
             rho0: vec![1.0, 1.0],
+            symmetry: 1.0,
         };
         // Touching lattices: the bottom row is one spacing away, the row
         // above two (not at the interface).

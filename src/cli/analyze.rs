@@ -7,8 +7,8 @@ use crate::io::{self, read_snapshot};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// Pierazzo et al. (2008): P_cc over d/a = 0–0.6, n over d/a = 4–10.
-const CONTACT_DEPTH: f64 = 0.6;
+/// Pierazzo et al. (2008): P_cc over d/a = 0–0.6 (5 km/s) or 0–1.2
+/// (20 km/s), see `Scene::contact_depth`; n over d/a = 4–10.
 const DECAY_RANGE: (f64, f64) = (4.0, 10.0);
 
 fn snapshots(dir: &Path) -> Result<Vec<PathBuf>, String> {
@@ -47,7 +47,10 @@ pub fn analyze(dir: &Path) -> Result<String, String> {
         last = Some(s);
     }
     let last = last.ok_or("no snapshots")?;
-    let profile = impact::peak_profile(&scene, &first, &last)?;
+    let profile = impact::peak_profile(&scene, &first, &last, scene.spacing)?;
+    // SPH particles next to an axis of symmetry are over-compressed by the
+    // shock (docs/impacts.md): the band within a/4 of it shows how much.
+    let band = impact::peak_profile(&scene, &first, &last, (0.25 * scene.radius).max(scene.spacing))?;
 
     let mut csv = String::from(
         "time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m,\
@@ -76,7 +79,7 @@ pub fn analyze(dir: &Path) -> Result<String, String> {
     }
     write(&dir.join("impact_peak_pressure.csv"), &csv)?;
     figures(dir, &config.name, &frames, &profile)?;
-    let text = markdown(&config, &scene, &frames, &profile, last.header.time);
+    let text = markdown(&config, &scene, &frames, &profile, &band, last.header.time);
     write(&dir.join("impact_report.md"), &text)?;
     Ok(text)
 }
@@ -155,7 +158,14 @@ fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> R
     plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_crater.png"))
 }
 
-fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProfile, t_end: f64) -> String {
+fn markdown(
+    config: &Config,
+    scene: &Scene,
+    frames: &[Frame],
+    profile: &PeakProfile,
+    band: &PeakProfile,
+    t_end: f64,
+) -> String {
     let mut t = String::new();
     let first = frames[0];
     let last = frames[frames.len() - 1];
@@ -175,17 +185,22 @@ fn markdown(config: &Config, scene: &Scene, frames: &[Frame], profile: &PeakProf
         t_end
     );
     let _ = writeln!(t, "| quantity | value |\n|---|---|");
-    match profile.contact_mean(CONTACT_DEPTH) {
+    let depth = scene.contact_depth();
+    match profile.contact_mean(depth) {
         Some(p) => {
-            let _ = writeln!(
-                t,
-                "| P_cc (mean peak pressure, d/a = 0–{CONTACT_DEPTH}) | {:.2} GPa |",
-                p / 1e9
-            );
+            let _ = writeln!(t, "| P_cc (mean peak pressure, d/a = 0–{depth}) | {:.2} GPa |", p / 1e9);
         }
         None => {
-            let _ = writeln!(t, "| P_cc | no tracer within d/a = 0–{CONTACT_DEPTH} |");
+            let _ = writeln!(t, "| P_cc | no tracer within d/a = 0–{depth} |");
         }
+    }
+    if let Some(p) = band.contact_mean(depth) {
+        let _ = writeln!(
+            t,
+            "| P_cc of the tracers within a/4 of the axis | {:.2} GPa ({} tracers) |",
+            p / 1e9,
+            band.depth_over_a.iter().filter(|d| (0.0..=depth).contains(*d)).count()
+        );
     }
     let (lo, hi) = DECAY_RANGE;
     match profile.decay_exponent(lo, hi) {

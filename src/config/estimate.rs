@@ -22,7 +22,7 @@ fn ball_volume(r: f64, dim: usize) -> f64 {
 pub fn region_volume(region: &Region, domain: &Domain, dim: usize) -> f64 {
     match region {
         Region::Box { min, max } => (0..dim).map(|a| clipped(min[a], max[a], domain, a)).product(),
-        Region::Sphere { radius, .. } => ball_volume(*radius, dim),
+        Region::Sphere { center, radius } => ball_volume(*radius, dim) * ball_fraction(center, *radius, domain, dim),
         Region::Cylinder { radius, length, .. } => ball_volume(*radius, dim - 1) * length,
         Region::Halfspace { point, normal } => {
             let (Some(lo), Some(hi)) = (&domain.min, &domain.max) else {
@@ -52,8 +52,45 @@ pub fn region_volume(region: &Region, domain: &Domain, dim: usize) -> f64 {
     }
 }
 
+/// Fraction of a ball inside the domain's bounds and mirror planes, by
+/// sampling its bounding box.
+fn ball_fraction(center: &[f64], radius: f64, domain: &Domain, dim: usize) -> f64 {
+    const N: usize = 32;
+    let (mut ball, mut kept) = (0usize, 0usize);
+    for c in 0..N.pow(dim as u32) {
+        let mut rem = c;
+        let x: Vec<f64> = (0..dim)
+            .map(|_| {
+                let i = rem % N;
+                rem /= N;
+                (i as f64 + 0.5) / N as f64 * 2.0 - 1.0
+            })
+            .collect();
+        if x.iter().map(|t| t * t).sum::<f64>() > 1.0 {
+            continue;
+        }
+        ball += 1;
+        let inside = (0..dim).all(|a| {
+            let p = center[a] + radius * x[a];
+            lower(domain, a).is_none_or(|lo| p >= lo) && domain.max.as_ref().is_none_or(|m| p <= m[a])
+        });
+        kept += usize::from(inside);
+    }
+    kept as f64 / ball.max(1) as f64
+}
+
+/// The lowest coordinate material can have along `axis`: the domain's
+/// lower bound or a mirror plane.
+fn lower(domain: &Domain, axis: usize) -> Option<f64> {
+    let lo = domain.min.as_ref().map(|m| m[axis]);
+    match (lo, domain.mirror_plane(axis)) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    }
+}
+
 fn clipped(a: f64, b: f64, domain: &Domain, axis: usize) -> f64 {
-    let lo = domain.min.as_ref().map_or(a, |m| a.max(m[axis]));
+    let lo = lower(domain, axis).map_or(a, |m| a.max(m));
     let hi = domain.max.as_ref().map_or(b, |m| b.min(m[axis]));
     (hi - lo).max(0.0)
 }

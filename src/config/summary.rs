@@ -1,7 +1,8 @@
 //! The human-readable plan printed by `ejecta check`.
 
 use super::{
-    estimate, Boundary, CheckpointCadence, Config, OutputCadence, Region, Scheme, Smoothing, SsphDensity, Thermal,
+    estimate, Boundary, CheckpointCadence, Config, Geometry, OutputCadence, Region, Scheme, Smoothing, SsphDensity,
+    Thermal,
 };
 use crate::eos::Eos;
 use std::fmt::Write;
@@ -51,6 +52,12 @@ pub fn summary(c: &Config) -> String {
     let d = c.dimensions;
     let _ = writeln!(s, "workflow `{}` is valid", c.name);
     let _ = writeln!(s, "  dimensions  {d}");
+    if c.geometry == Geometry::Axisymmetric {
+        let _ = writeln!(
+            s,
+            "  geometry    axisymmetric (r, z): x is the radius, y the axis; particles are rings"
+        );
+    }
     let scheme = match &c.scheme {
         Scheme::Ssph {
             density: SsphDensity::Summation,
@@ -86,7 +93,9 @@ pub fn summary(c: &Config) -> String {
     let bounds: Vec<&str> = c.domain.boundary.iter().map(|b| b.name()).collect();
     let extent = match (&c.domain.min, &c.domain.max) {
         (Some(lo), Some(hi)) => format!("{} to {}", vec_str(lo), vec_str(hi)),
-        _ => "unbounded".to_string(),
+        (Some(lo), None) => format!("from {}", vec_str(lo)),
+        (None, Some(hi)) => format!("up to {}", vec_str(hi)),
+        (None, None) => "unbounded".to_string(),
     };
     let _ = writeln!(s, "  domain      {extent}, boundaries [{}]", bounds.join(", "));
     let mut physics = vec!["hydrodynamics"];
@@ -95,6 +104,9 @@ pub fn summary(c: &Config) -> String {
     }
     if c.domain.boundary.contains(&Boundary::Periodic) {
         physics.push("periodic images");
+    }
+    if c.domain.boundary.contains(&Boundary::Mirror) {
+        physics.push("mirror images");
     }
     let _ = writeln!(s, "  physics     {}", physics.join(", "));
     if let Some(g) = &c.gravity {

@@ -1,0 +1,42 @@
+# Shared by scripts/seed_figures.sh and scripts/impact_production.sh: run an
+# impact scene with one scheme, analyse it, and print its table row.
+# Expects $out (results folder) and $bin (the ejecta binary).
+
+# run NAME SCENE SCHEME [--set ...]: snapshots and analysis in $out/NAME_SCHEME/.
+run() {
+  local name=$1 scene=$2 scheme=$3
+  shift 3
+  local dir="$out/${name}_$scheme" start end
+  local -a set_scheme=(--set "simulation.scheme=$scheme")
+  # `ssph_continuity`: standard SPH with the density from the continuity equation.
+  if [ "$scheme" = ssph_continuity ]; then
+    set_scheme=(--set "simulation.scheme=ssph" --set "simulation.scheme.density=continuity")
+  fi
+  start=$(date +%s.%N)
+  "$bin" run -q "workflows/impacts/$scene.ej" --output "$dir" --checkpoint-dir "$dir/checkpoints" --force \
+    "${set_scheme[@]}" "$@" ${extra[@]+"${extra[@]}"} > "$dir.log" 2>&1 || { cat "$dir.log"; return 1; }
+  end=$(date +%s.%N)
+  awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f\n", b - a }' > "$dir/wall_seconds"
+  "$bin" analyze "$dir" > /dev/null
+  echo "$name $scheme: $(cat "$dir/wall_seconds") s"
+}
+
+last() { ls "$1"/snapshot_*.h5 | tail -1; }
+
+# cell DIR KEY: a value of the report's table.
+cell() { awk -F'|' -v k="| $2" 'index($0, k) == 1 { gsub(/^ +| +$/, "", $3); print $3 }' "$1/impact_report.md"; }
+
+table_header() {
+  echo "| run | scheme | CPPR | particles | steps | t_end | P_cc | n (d/a 4–10) | crater depth | crater radius | contact gap | energy | wall |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+}
+
+# row NAME SCHEME: one table row from the run's log and report.
+row() {
+  local d="$out/${1}_$2" t_end cppr particles steps
+  t_end=$(sed -n 's/.*to t = \([^ ]*\) s\..*/\1/p' "$d/impact_report.md")
+  cppr=$(sed -n 's/.*, \([0-9.]*\) cells per projectile radius.*/\1/p' "$d/impact_report.md")
+  particles=$(sed -n 's/.*: \([0-9]*\) particles, \([0-9]*\) steps.*/\1/p' "$d.log" | tail -1)
+  steps=$(sed -n 's/.*: \([0-9]*\) particles, \([0-9]*\) steps.*/\2/p' "$d.log" | tail -1)
+  echo "| $1 | $2 | $cppr | $particles | $steps | $t_end s | $(cell "$d" P_cc) | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cat "$d/wall_seconds") s |"
+}
