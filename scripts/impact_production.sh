@@ -6,7 +6,10 @@
 #   Al on Al, (r, z), 20 km/s: 20 CPPR
 #   Al on Al, planar 2D, 5 km/s: 20 CPPR
 #   Al on Al, 3D quarter domain 6 x 6 x 6 km, 5 km/s: 5 CPPR
-#   glass on water, (r, z): 10 CPPR to 13.9 us
+#   glass on water, (r, z): 10 CPPR to 13.9 us, and 5 CPPR to 40 us in a
+#   pool of 40 mm (crater growth)
+# ONLY="al_rz_20cppr glass_rz_growth" runs just those; the table is built
+# from every run found in the results folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-results/production}
@@ -19,21 +22,26 @@ extra=()
 decay=(--set "run.end_time=0.9 s" --set "output.every=0.15 s")
 al10=(--set "body.projectile.lattice.spacing=50 m" --set "body.target.lattice.spacing=50 m")
 al20=(--set "body.projectile.lattice.spacing=25 m" --set "body.target.lattice.spacing=25 m")
+want() { [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" $1 "* ]]; }
 rows=()
 for scheme in disph ssph ssph_continuity; do
-  run al_rz_10cppr al_on_al_rz "$scheme" "${al10[@]}" "${decay[@]}"
-  run al_rz_20cppr al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}"
-  run al_rz_20cppr_20kms al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}" --set "body.projectile.velocity=(0, -20 km/s)"
+  want al_rz_10cppr && run al_rz_10cppr al_on_al_rz "$scheme" "${al10[@]}" "${decay[@]}"
+  want al_rz_20cppr && run al_rz_20cppr al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}"
+  want al_rz_20cppr_20kms && run al_rz_20cppr_20kms al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}" \
+    --set "body.projectile.velocity=(0, -20 km/s)"
   rows+=("al_rz_10cppr $scheme" "al_rz_20cppr $scheme" "al_rz_20cppr_20kms $scheme")
 done
 for scheme in disph ssph; do
-  run al_2d_20cppr al_on_al_2d "$scheme" "${al20[@]}" "${decay[@]}"
-  run al_3d_quarter_5cppr al_on_al_3d "$scheme" "${decay[@]}" \
+  want al_2d_20cppr && run al_2d_20cppr al_on_al_2d "$scheme" "${al20[@]}" "${decay[@]}"
+  want al_3d_quarter_5cppr && run al_3d_quarter_5cppr al_on_al_3d "$scheme" "${decay[@]}" \
     --set "simulation.domain.min=(0 m, 0 m, -6 km)" --set "body.target.region.min=(0 m, 0 m, -6 km)" \
     --set "body.target.region.max=(6 km, 6 km, 0 km)"
-  run glass_rz_10cppr glass_on_water_rz "$scheme" \
+  want glass_rz_10cppr && run glass_rz_10cppr glass_on_water_rz "$scheme" \
     --set "body.projectile.lattice.spacing=0.1 mm" --set "body.water.lattice.spacing=0.1 mm"
-  rows+=("al_2d_20cppr $scheme" "al_3d_quarter_5cppr $scheme" "glass_rz_10cppr $scheme")
+  want glass_rz_growth && run glass_rz_growth glass_on_water_rz "$scheme" \
+    --set "body.water.region.min=(0 mm, -40 mm)" --set "body.water.region.max=(40 mm, 0 mm)" \
+    --set "run.end_time=40 us" --set "output.every=5 us"
+  rows+=("al_2d_20cppr $scheme" "al_3d_quarter_5cppr $scheme" "glass_rz_10cppr $scheme" "glass_rz_growth $scheme")
 done
 
 {
@@ -47,7 +55,7 @@ done
   table_header
   for r in "${rows[@]}"; do
     # shellcheck disable=SC2086
-    row $r
+    if [ -f "$out/${r/ /_}/impact_report.md" ]; then row $r; fi
   done
 } > docs/results/impacts-production.md
 echo "wrote docs/results/impacts-production.md"

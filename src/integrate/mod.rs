@@ -7,6 +7,11 @@
 //! volume-change limit Δt = 1/(2|∇·v_i|): in violent expansion (a splash,
 //! spall) the signal velocity falls while ∇·v does not, and without it the
 //! evolved or predicted density of a particle can overshoot below zero.
+//! Where the internal energy falls, Δt = 0.3 (u + u_c)/|du/dt| keeps one
+//! step from taking it below zero; u_c is 1 % of c0² for condensed matter
+//! (whose cold energies may dip slightly below 0) and 0 for gases. For an
+//! ideal gas this is weaker than the volume-change limit; it binds only in
+//! violent, cavitating expansion.
 
 use crate::sph::particles::{Derived, State};
 use crate::tree::space::dot;
@@ -65,13 +70,17 @@ pub fn predict<const D: usize>(s: &State<D>, d: &mut Derived<D>, half_dt: f64, e
 
 /// Largest relative volume change |∇·v| Δt allowed in one step.
 const MAX_VOLUME_CHANGE: f64 = 0.5;
+/// Largest fraction of (u + u_c) a step may remove.
+const MAX_ENERGY_DROP: f64 = 0.3;
 
-/// The largest stable step and the particle that sets it.
+/// The largest stable step and the particle that sets it; `energy_scale`
+/// is u_c per material.
 pub fn timestep<const D: usize>(
     s: &State<D>,
     d: &Derived<D>,
     cfl: f64,
     support: impl Fn(f64) -> f64 + Sync,
+    energy_scale: &[f64],
 ) -> (f64, usize) {
     (0..s.len())
         .into_par_iter()
@@ -88,6 +97,10 @@ pub fn timestep<const D: usize>(
             let div = d.div_v[i].abs();
             if div > 0.0 {
                 dt = dt.min(MAX_VOLUME_CHANGE / div);
+            }
+            if s.du[i] < 0.0 {
+                let room = s.u[i].max(0.0) + energy_scale[s.material[i] as usize];
+                dt = dt.min(MAX_ENERGY_DROP * room / -s.du[i]);
             }
             (dt, i)
         })

@@ -1,7 +1,10 @@
 //! Particle pictures of snapshots (`ejecta render`): one panel per
 //! snapshot, side by side, with a shared colour scale, each labelled with
 //! its scheme and time. 2D snapshots show the plane; 3D ones the slab
-//! |y − y_mid| < h̄ as an x–z section; 1D ones the field against x.
+//! |y − y_mid| < h̄ as an x–z section (at the plane itself where y has a
+//! mirror boundary); 1D ones the field against x. A mirror along x (the
+//! axis of an axisymmetric run) is drawn with the mirrored half beside the
+//! simulated one, as a full section.
 //! [`plot`] draws the line plots of `ejecta analyze`.
 
 mod canvas;
@@ -128,8 +131,18 @@ fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
     };
     let mean_h = h.iter().sum::<f64>() / n.max(1) as f64;
     let dim = s.header.dimension;
-    let keep: Vec<usize> = match dim {
-        3 => {
+    // Mirror planes of the run: a section through a symmetry plane, and the
+    // mirrored half drawn beside the simulated one (the axis of an
+    // axisymmetric run included).
+    let mirror = |axis: usize| {
+        crate::config::Config::from_ron(&s.resolved_config)
+            .ok()
+            .filter(|c| axis < c.dimensions)
+            .and_then(|c| c.domain.mirror_plane(axis))
+    };
+    let keep: Vec<usize> = match (dim, mirror(1)) {
+        (3, Some(plane)) => (0..n).filter(|&i| x[3 * i + 1] - plane < mean_h).collect(),
+        (3, None) => {
             let (lo, hi) = (0..n).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), i| {
                 (a.min(x[3 * i + 1]), b.max(x[3 * i + 1]))
             });
@@ -138,7 +151,7 @@ fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
         }
         _ => (0..n).collect(),
     };
-    let xy = keep
+    let mut xy: Vec<(f64, f64)> = keep
         .iter()
         .map(|&i| match dim {
             1 => (x[3 * i], value[i]),
@@ -146,6 +159,12 @@ fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
             _ => (x[3 * i], x[3 * i + 2]),
         })
         .collect();
+    let mut keep = keep;
+    if let (true, Some(plane)) = (dim > 1, mirror(0)) {
+        let images: Vec<(f64, f64)> = xy.iter().map(|&(a, b)| (2.0 * plane - a, b)).collect();
+        xy.extend(images);
+        keep.extend_from_within(..);
+    }
     // A particle's share of the plane is about (h/η)²; draw it a little larger.
     let radius = if dim == 1 { 0.0 } else { 0.45 * mean_h };
     Ok(Points {

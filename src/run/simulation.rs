@@ -69,6 +69,8 @@ pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
     pub clamps: Clamps,
     tree: Tree<D>,
     moved_since_sort: f64,
+    /// u_c per material for the energy time-step limit (`integrate`).
+    energy_scale: Vec<f64>,
     kernel: PhantomData<K>,
 }
 
@@ -81,6 +83,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         eos: Vec<Eos>,
         settings: Settings<D>,
     ) -> Result<Self, Failure> {
+        let energy_scale = energy_scales(&eos);
         let mut sim = Simulation {
             state,
             derived: Derived::default(),
@@ -94,6 +97,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             clamps: Clamps::default(),
             tree: Tree::default(),
             moved_since_sort: f64::INFINITY,
+            energy_scale,
             kernel: PhantomData,
         };
         sim.derived.resize(sim.state.len());
@@ -125,6 +129,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             return Err(format!("{} signal velocities for {n} particles", engine.v_signal.len()));
         }
         let tree = Tree::from_topology(&engine.tree, n).map_err(|e| format!("the stored tree: {e}"))?;
+        let energy_scale = energy_scales(&eos);
         let mut derived = Derived::default();
         derived.resize(n);
         derived.v_signal = engine.v_signal;
@@ -141,6 +146,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             clamps,
             tree,
             moved_since_sort: engine.moved_since_sort,
+            energy_scale,
             kernel: PhantomData,
         })
     }
@@ -247,7 +253,13 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
 
     /// The stable time step and the index of the particle that sets it.
     pub fn stable_dt(&self) -> (f64, usize) {
-        integrate::timestep(&self.state, &self.derived, self.settings.cfl, K::support)
+        integrate::timestep(
+            &self.state,
+            &self.derived,
+            self.settings.cfl,
+            K::support,
+            &self.energy_scale,
+        )
     }
 
     /// One kick–drift–kick step of length `dt`.
@@ -277,6 +289,17 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         check_state(&mut self.state, &self.eos, &mut self.clamps)
     }
 }
+
+/// u_c per material: 1 % of c0² for condensed matter, 0 for gases; the same
+/// scale below which a negative energy is a failure (`check_state`).
+fn energy_scales(eos: &[Eos]) -> Vec<f64> {
+    eos.iter()
+        .map(|e| e.cold_energy_scale().map_or(0.0, |c2| COLD_ENERGY_FRACTION * c2))
+        .collect()
+}
+
+/// Fraction of c0² by which a cold condensed energy may dip below 0.
+const COLD_ENERGY_FRACTION: f64 = 1e-2;
 
 fn first_bad<T: Sync>(v: &[T], bad: impl Fn(&T) -> bool + Sync + Send) -> Option<usize> {
     v.par_iter().position_first(bad)
@@ -342,7 +365,7 @@ fn check_state<const D: usize>(s: &mut State<D>, eos: &[Eos], clamps: &mut Clamp
         let u = s.u[i];
         let floor = eos[material[i] as usize]
             .cold_energy_scale()
-            .map_or(0.0, |c2| -1e-2 * c2);
+            .map_or(0.0, |c2| -COLD_ENERGY_FRACTION * c2);
         !(u.is_finite() && u >= floor)
     }) {
         return Err(Failure {

@@ -26,6 +26,11 @@ pub struct Smoothing {
 }
 
 const MAX_ITER: usize = 60;
+/// Lower bound of an axisymmetric particle's h, as a fraction of the h its
+/// number density gives; on a uniform lattice the mass-based h is 0.87 of
+/// it next to the axis and 1 beyond, so only rings far from their initial
+/// radius are held.
+const AXIS_H_FLOOR: f64 = 0.8;
 const TOLERANCE: f64 = 1e-6;
 
 /// Result of the pass for the particles whose support outgrew their
@@ -71,6 +76,17 @@ pub fn pass<const D: usize, K: Kernel<D>>(
             Local::<D>::default,
             |local, (i, (h_out, rho_out, sum_out, c_out, div_out, curl_out, count_out))| {
                 local.gather(space, pos, i, nb.of(i), radius[i]);
+                let mut set = set;
+                if axisymmetric {
+                    // A ring that moved away from the axis keeps its small
+                    // mass among heavier neighbours, and its mass-based h
+                    // shrinks until it has almost none: keep h at least
+                    // AXIS_H_FLOOR of the number-density h.
+                    match solve_h::<D, K>(*h_out, 1.0, local, |_| 1.0, radius[i], set, i) {
+                        Ok((h_number, _, _)) => set.h_min = set.h_min.max(AXIS_H_FLOOR * h_number),
+                        Err(e) => return Some(e),
+                    }
+                }
                 let (h, rho, drho) = match solve_h::<D, K>(*h_out, mass[i], local, |j| mass[j], radius[i], set, i) {
                     Ok(v) => v,
                     Err(e) => return Some(e),
