@@ -25,6 +25,16 @@ fn number(cell: &str) -> f64 {
         .unwrap_or_else(|| panic!("no number in `{cell}`"))
 }
 
+/// The relative energy conservation error of the report's energy row.
+fn energy_error(report: &str) -> f64 {
+    let energy = row(report, "total energy");
+    energy
+        .rsplit("error ")
+        .next()
+        .and_then(|e| e.trim_end_matches(')').parse().ok())
+        .unwrap_or_else(|| panic!("no energy error in `{energy}`"))
+}
+
 fn analyze(out: &Path) -> String {
     let o = ejecta(&["analyze", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
@@ -70,12 +80,7 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
         // The cavity is well formed: deeper than the projectile radius and wider.
         assert!(depth > 500.0 && radius > 500.0, "{scheme}: {depth} {radius}\n{report}");
         assert!(number(&row(&report, "ejected mass")) > 0.0);
-        let energy = row(&report, "total energy");
-        let error: f64 = energy
-            .rsplit("error ")
-            .next()
-            .and_then(|e| e.trim_end_matches(')').parse().ok())
-            .unwrap();
+        let error = energy_error(&report);
         // SSPH's summed density is too low at free surfaces: cold material
         // there goes into tension, and raising its negative energies to 0
         // adds energy (5.5 % here). DISPH conserves to a few 1e-3.
@@ -109,12 +114,7 @@ fn al_on_al_rz_contact_pressure_is_inside_the_benchmark_envelope() {
             "{sets:?}: P_cc {p_cc}\n{report}"
         );
         assert!((1.1..1.8).contains(&n), "{sets:?}: n = {n}\n{report}");
-        let energy = row(&report, "total energy");
-        let error: f64 = energy
-            .rsplit("error ")
-            .next()
-            .and_then(|e| e.trim_end_matches(')').parse().ok())
-            .unwrap();
+        let error = energy_error(&report);
         assert!(error.abs() < 1e-2, "{sets:?}: energy error {error}");
     }
 }

@@ -110,3 +110,40 @@ pub fn timestep<const D: usize>(
             |a, b| if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a },
         )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One particle at rest: only the energy limit can bind, and it lets a
+    /// step remove at most 30 % of u + u_c.
+    #[test]
+    fn a_falling_energy_limits_the_step() {
+        let mut s = State::<1> {
+            id: vec![0],
+            body: vec![0],
+            material: vec![0],
+            mass: vec![1.0],
+            pos: vec![[0.0]],
+            vel: vec![[0.0]],
+            u: vec![2.0],
+            rho: vec![1.0],
+            h: vec![1.0],
+            acc: vec![[0.0]],
+            du: vec![-10.0],
+            drho: vec![0.0],
+            peak_pressure: vec![0.0],
+        };
+        let mut d = Derived::<1>::default();
+        d.resize(1);
+        let (dt, i) = timestep(&s, &d, 0.3, |h| 2.0 * h, &[1.0]);
+        assert_eq!(i, 0);
+        assert!((dt - 0.3 * 3.0 / 10.0).abs() < 1e-15, "{dt}");
+        // A gas (u_c = 0) at u = 0 cannot lose energy at all in a step...
+        s.u[0] = 0.0;
+        assert_eq!(timestep(&s, &d, 0.3, |h| 2.0 * h, &[0.0]).0, 0.0);
+        // ...and a rising energy sets no limit.
+        s.du[0] = 10.0;
+        assert_eq!(timestep(&s, &d, 0.3, |h| 2.0 * h, &[0.0]).0, f64::INFINITY);
+    }
+}

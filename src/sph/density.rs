@@ -82,10 +82,14 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                     // mass among heavier neighbours, and its mass-based h
                     // shrinks until it has almost none: keep h at least
                     // AXIS_H_FLOOR of the number-density h.
-                    match solve_h::<D, K>(*h_out, 1.0, local, |_| 1.0, radius[i], set, i) {
-                        Ok((h_number, _, _)) => set.h_min = set.h_min.max(AXIS_H_FLOOR * h_number),
+                    // Where the number-density h outgrows the neighbour
+                    // search, the floor is taken at the search's limit.
+                    let h_number = match solve_h::<D, K>(*h_out, 1.0, local, |_| 1.0, radius[i], set, i) {
+                        Ok((h, _, _)) => h,
+                        Err((true, _)) => (radius[i] / K::GAMMA).min(set.h_max),
                         Err(e) => return Some(e),
-                    }
+                    };
+                    set.h_min = set.h_min.max(AXIS_H_FLOOR * h_number);
                 }
                 let (h, rho, drho) = match solve_h::<D, K>(*h_out, mass[i], local, |j| mass[j], radius[i], set, i) {
                     Ok(v) => v,
