@@ -8,37 +8,35 @@
 #   Al on Al, 3D quarter domain 6 x 6 x 6 km, 5 km/s: 5 CPPR
 #   glass on water, (r, z): 10 CPPR to 13.9 us, and 5 CPPR to 40 us in a
 #   pool of 40 mm (crater growth)
-# ONLY="al_rz_20cppr glass_rz_growth" runs just those; the table is built
-# from every run found in the results folder.
+# ONLY="al_rz_20cppr glass_rz_growth_ssph" runs just those (a name, or a
+# name and scheme); the table is built from every run found in the results
+# folder. A run that stops on a numerical failure shows it in the table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=${1:-results/production}
-mkdir -p "$out" docs/results
-cargo build --release --locked -q
-bin=target/release/ejecta
-extra=()
 . scripts/lib/impacts.sh
+prepare "${1:-results/production}"
+extra=()
 
 decay=(--set "run.end_time=0.9 s" --set "output.every=0.15 s")
 al10=(--set "body.projectile.lattice.spacing=50 m" --set "body.target.lattice.spacing=50 m")
 al20=(--set "body.projectile.lattice.spacing=25 m" --set "body.target.lattice.spacing=25 m")
-want() { [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" $1 "* ]]; }
+want() { [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" $1 "* ]] || [[ " $ONLY " == *" $1_$2 "* ]]; }
 rows=()
 for scheme in disph ssph ssph_continuity; do
-  want al_rz_10cppr && run al_rz_10cppr al_on_al_rz "$scheme" "${al10[@]}" "${decay[@]}"
-  want al_rz_20cppr && run al_rz_20cppr al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}"
-  want al_rz_20cppr_20kms && run al_rz_20cppr_20kms al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}" \
+  want al_rz_10cppr "$scheme" && run al_rz_10cppr al_on_al_rz "$scheme" "${al10[@]}" "${decay[@]}"
+  want al_rz_20cppr "$scheme" && run al_rz_20cppr al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}"
+  want al_rz_20cppr_20kms "$scheme" && run al_rz_20cppr_20kms al_on_al_rz "$scheme" "${al20[@]}" "${decay[@]}" \
     --set "body.projectile.velocity=(0, -20 km/s)"
   rows+=("al_rz_10cppr $scheme" "al_rz_20cppr $scheme" "al_rz_20cppr_20kms $scheme")
 done
 for scheme in disph ssph; do
-  want al_2d_20cppr && run al_2d_20cppr al_on_al_2d "$scheme" "${al20[@]}" "${decay[@]}"
-  want al_3d_quarter_5cppr && run al_3d_quarter_5cppr al_on_al_3d "$scheme" "${decay[@]}" \
+  want al_2d_20cppr "$scheme" && run al_2d_20cppr al_on_al_2d "$scheme" "${al20[@]}" "${decay[@]}"
+  want al_3d_quarter_5cppr "$scheme" && run al_3d_quarter_5cppr al_on_al_3d "$scheme" "${decay[@]}" \
     --set "simulation.domain.min=(0 m, 0 m, -6 km)" --set "body.target.region.min=(0 m, 0 m, -6 km)" \
     --set "body.target.region.max=(6 km, 6 km, 0 km)"
-  want glass_rz_10cppr && run glass_rz_10cppr glass_on_water_rz "$scheme" \
+  want glass_rz_10cppr "$scheme" && run glass_rz_10cppr glass_on_water_rz "$scheme" \
     --set "body.projectile.lattice.spacing=0.1 mm" --set "body.water.lattice.spacing=0.1 mm"
-  want glass_rz_growth && run glass_rz_growth glass_on_water_rz "$scheme" \
+  want glass_rz_growth "$scheme" && run glass_rz_growth glass_on_water_rz "$scheme" \
     --set "body.water.region.min=(0 mm, -40 mm)" --set "body.water.region.max=(40 mm, 0 mm)" \
     --set "run.end_time=40 us" --set "output.every=5 us"
   rows+=("al_2d_20cppr $scheme" "al_3d_quarter_5cppr $scheme" "glass_rz_10cppr $scheme" "glass_rz_growth $scheme")

@@ -13,12 +13,9 @@
 # headers); scripts/impact_production.sh runs the production sizes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=${1:-results/seed}
-mkdir -p "$out" docs/results
-cargo build --release --locked -q
-bin=target/release/ejecta
-read -r -a extra <<< "${SEED_SETS:-}"
 . scripts/lib/impacts.sh
+prepare "${1:-results/seed}"
+read -r -a extra <<< "${SEED_SETS:-}"
 
 decay=(--set "run.end_time=0.9 s" --set "output.every=0.15 s")
 runs=(al_on_al_2d al_on_al_2d_decay al_on_al_rz al_on_al_rz_decay al_on_al_3d glass_on_water_2d glass_on_water_rz)

@@ -1,6 +1,13 @@
 # Shared by scripts/seed_figures.sh and scripts/impact_production.sh: run an
 # impact scene with one scheme, analyse it, and print its table row.
-# Expects $out (results folder) and $bin (the ejecta binary).
+
+# prepare OUT: sets $out (the results folder) and $bin (a fresh release build).
+prepare() {
+  out=$1
+  mkdir -p "$out" docs/results
+  cargo build --release --locked -q
+  bin=target/release/ejecta
+}
 
 # run NAME SCENE SCHEME [--set ...]: snapshots and analysis in $out/NAME_SCHEME/.
 run() {
@@ -13,12 +20,19 @@ run() {
     set_scheme=(--set "simulation.scheme=ssph" --set "simulation.scheme.density=continuity")
   fi
   start=$(date +%s.%N)
-  "$bin" run -q "workflows/impacts/$scene.ej" --output "$dir" --checkpoint-dir "$dir/checkpoints" --force \
-    "${set_scheme[@]}" "$@" ${extra[@]+"${extra[@]}"} > "$dir.log" 2>&1 || { cat "$dir.log"; return 1; }
+  rm -f "$dir/failed"
+  if ! "$bin" run -q "workflows/impacts/$scene.ej" --output "$dir" --checkpoint-dir "$dir/checkpoints" --force \
+    "${set_scheme[@]}" "$@" ${extra[@]+"${extra[@]}"} > "$dir.log" 2>&1; then
+    # A numerical failure is a result: the table shows it, the other runs go on.
+    grep -m1 '^error:' "$dir.log" | sed 's/^error: //' > "$dir/failed" || true
+    [ -s "$dir/failed" ] || { cat "$dir.log"; return 1; }
+  fi
   end=$(date +%s.%N)
   awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f\n", b - a }' > "$dir/wall_seconds"
   "$bin" analyze "$dir" > /dev/null
-  echo "$name $scheme: $(cat "$dir/wall_seconds") s"
+  local note=""
+  [ -f "$dir/failed" ] && note=" (stopped: $(cat "$dir/failed"))"
+  echo "$name $scheme: $(cat "$dir/wall_seconds") s$note"
 }
 
 last() { ls "$1"/snapshot_*.h5 | tail -1; }
@@ -27,8 +41,8 @@ last() { ls "$1"/snapshot_*.h5 | tail -1; }
 cell() { awk -F'|' -v k="| $2" 'index($0, k) == 1 { gsub(/^ +| +$/, "", $3); print $3 }' "$1/impact_report.md"; }
 
 table_header() {
-  echo "| run | scheme | CPPR | particles | steps | t_end | P_cc | n (d/a 4–10) | crater depth | crater radius | contact gap | energy | wall |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| run | scheme | CPPR | particles | steps | t_end | P_cc | P_cc within a/4 | n (d/a 4–10) | crater depth | crater radius | contact gap | energy | wall |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 }
 
 # row NAME SCHEME: one table row from the run's log and report.
@@ -38,5 +52,9 @@ row() {
   cppr=$(sed -n 's/.*, \([0-9.]*\) cells per projectile radius.*/\1/p' "$d/impact_report.md")
   particles=$(sed -n 's/.*: \([0-9]*\) particles, \([0-9]*\) steps.*/\1/p' "$d.log" | tail -1)
   steps=$(sed -n 's/.*: \([0-9]*\) particles, \([0-9]*\) steps.*/\2/p' "$d.log" | tail -1)
-  echo "| $1 | $2 | $cppr | $particles | $steps | $t_end s | $(cell "$d" P_cc) | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cat "$d/wall_seconds") s |"
+  if [ -f "$d/failed" ]; then
+    echo "| $1 | $2 | $cppr | | | $t_end s | stopped: $(cat "$d/failed") ||||||| $(cat "$d/wall_seconds") s |"
+    return
+  fi
+  echo "| $1 | $2 | $cppr | $particles | $steps | $t_end s | $(cell "$d" "P_cc (") | $(cell "$d" "P_cc of the tracers" | sed 's/ (.*//') | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cat "$d/wall_seconds") s |"
 }
