@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod campaign;
 pub mod cli;
 pub mod config;
 pub mod eos;

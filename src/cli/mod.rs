@@ -110,6 +110,22 @@ enum Command {
         /// A run's snapshot directory.
         dir: PathBuf,
     },
+    /// Run a campaign: one workflow over a matrix of overrides, each member
+    /// in its own directory; started again, it skips finished members and
+    /// resumes interrupted ones from their checkpoints.
+    Campaign {
+        /// The campaign file (`campaign "NAME" { workflow ... sweep ... }`).
+        file: PathBuf,
+        /// Members run at once.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Threads per member (default: the cores shared among the jobs).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// The campaign's directory (default: runs/<campaign name>/).
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
 }
 
 #[derive(Args, Debug)]
@@ -191,6 +207,60 @@ fn dispatch(command: Command) -> u8 {
             out: path,
             width,
         } => render(&snapshots, color, &path, width),
+        Command::Campaign {
+            file,
+            jobs,
+            threads,
+            output,
+        } => campaign(&file, jobs, threads, output),
+    }
+}
+
+fn campaign(file: &std::path::Path, jobs: usize, threads: Option<usize>, output: Option<PathBuf>) -> u8 {
+    use crate::campaign::{runner, Campaign};
+    if jobs == 0 || threads == Some(0) {
+        eprintln!("error: --jobs and --threads must be at least 1");
+        return exit::USAGE;
+    }
+    let c = match Campaign::load(file) {
+        Ok(c) => c,
+        Err(report) => {
+            eprint!("{report}");
+            return exit::INVALID_INPUT;
+        }
+    };
+    let exe = match std::env::current_exe() {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: cannot find the ejecta executable: {e}");
+            return exit::RUN_FAILED;
+        }
+    };
+    let options = runner::Options {
+        out: output.unwrap_or_else(|| PathBuf::from("runs").join(&c.name)),
+        jobs,
+        threads,
+        exe,
+    };
+    match runner::run(&c, &options) {
+        Ok(outcome) => {
+            let failed = outcome.failed();
+            out(&format!(
+                "campaign {}: {} members, {failed} failed; {}\n",
+                c.name,
+                outcome.members.len(),
+                options.out.join("campaign.csv").display()
+            ));
+            if failed > 0 {
+                exit::RUN_FAILED
+            } else {
+                exit::SUCCESS
+            }
+        }
+        Err(report) => {
+            eprint!("{report}");
+            exit::INVALID_INPUT
+        }
     }
 }
 

@@ -567,6 +567,17 @@ fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) ->
     crate::parallel::deterministic_sum(s.len(), per)
 }
 
+/// User plus system CPU time of this process, all threads.
+fn cpu_seconds() -> Option<f64> {
+    // SAFETY: getrusage writes into the zeroed struct it is given.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) } != 0 {
+        return None;
+    }
+    let secs = |t: libc::timeval| t.tv_sec as f64 + 1e-6 * t.tv_usec as f64;
+    Some(secs(usage.ru_utime) + secs(usage.ru_stime))
+}
+
 /// Peak resident set size (VmHWM) from /proc, on Linux.
 fn peak_memory() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -605,6 +616,9 @@ impl RunSummary {
             format!("energy_error {:.4e}", self.energy_error),
             format!("energy_clamps {}", self.clamps.energy),
         ];
+        if let Some(cpu) = cpu_seconds() {
+            lines.push(format!("cpu_seconds {cpu:.3}"));
+        }
         if let Some(m) = self.peak_memory_bytes {
             lines.push(format!("peak_memory_bytes {m}"));
             lines.push(format!(
