@@ -38,6 +38,50 @@ fn shock_tube_with_a_pressure_ratio_of_a_million() {
     }
 }
 
+/// A dense square in light gas at the same pressure, at rest, density
+/// ratios 10, 100 and 1000 with equal spacing (so equal mass ratios): the
+/// pressure that drives each scheme (ȳ^(1/α) for DISPH, P for SSPH) stays
+/// uniform to a bounded scatter for DISPH; SSPH's is reported.
+#[test]
+fn density_contrasts_up_to_a_thousand_in_pressure_equilibrium() {
+    for ratio in [10, 100, 1000] {
+        let mut scatter = Vec::new();
+        for s in SCHEMES {
+            let density = format!("body.square.density={ratio}");
+            let (_t, dir) = run(
+                "workflows/verification/square_2d.ej",
+                &[
+                    &scheme(s),
+                    &density,
+                    "body.square.lattice.spacing=1/32",
+                    "run.end_time=0.2",
+                    "output.every=0.1",
+                ],
+                &[],
+            );
+            let snap = snapshot(&dir, 2);
+            let p = snap
+                .f64_field("SmoothedPressure")
+                .unwrap_or_else(|| snap.f64_field("Pressure").expect("Pressure"))
+                .0;
+            assert!(p.iter().all(|x| x.is_finite() && *x > 0.0), "{s} 1:{ratio}: pressure");
+            scatter.push(ejecta::analysis::pressure_scatter(p));
+        }
+        println!(
+            "contrast 1:{ratio}: pressure scatter {:.3} (ssph), {:.3} (disph)",
+            scatter[0], scatter[1]
+        );
+        // Measured: disph 0.021, 0.042, 0.075; ssph 0.14, 0.18, 0.21.
+        assert!(scatter[1] < 0.12, "disph 1:{ratio}: scatter {}", scatter[1]);
+        assert!(
+            scatter[1] < 0.5 * scatter[0],
+            "disph {} should beat ssph {}",
+            scatter[1],
+            scatter[0]
+        );
+    }
+}
+
 /// Noh's implosion in 2D: post-shock density 16 for γ = 5/3.
 #[test]
 fn noh_2d_post_shock_density() {
