@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{column, ejecta, f64s, root, run, snapshot, text};
+use common::{column, ejecta, f64s, root, run, shock_plateau, snapshot, text};
 use ejecta::eos::{planar_hugoniot, Eos, Tension};
 
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
@@ -160,17 +160,7 @@ fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
             );
             let n = common::snapshots(&dir);
             let snap = snapshot(&dir, n as u32 - 1);
-            let x = column(&snap, "Coordinates", 0);
-            let p = f64s(&snap, "Pressure");
-            let target: Vec<bool> = snap.u32_field("BodyID").unwrap().iter().map(|&b| b == 1).collect();
-            let front = (0..x.len())
-                .filter(|&i| target[i] && p[i] > 0.5 * h.pressure)
-                .map(|i| x[i])
-                .fold(f64::MIN, f64::max);
-            let plateau: Vec<f64> = (0..x.len())
-                .filter(|&i| target[i] && x[i] > 0.25 * front && x[i] < 0.75 * front)
-                .map(|i| p[i])
-                .collect();
+            let (_front, plateau) = shock_plateau(&snap, 0.5 * h.pressure);
             let mean = plateau.iter().sum::<f64>() / plateau.len().max(1) as f64;
             let err = mean / h.pressure - 1.0;
             println!(

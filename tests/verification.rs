@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{column, f64s, run, snapshot};
+use common::{column, f64s, run, shock_plateau, snapshot};
 use ejecta::analysis::{self, Rect, RiemannState};
 use ejecta::eos::{planar_hugoniot, Eos, Tension};
 
@@ -246,19 +246,7 @@ fn hugoniot_al_1d_plateau_and_shock_speed() {
         let mut fronts = Vec::new();
         for k in [1, 3] {
             let snap = snapshot(&dir, k);
-            let x = column(&snap, "Coordinates", 0);
-            let p = f64s(&snap, "Pressure");
-            let target: Vec<bool> = snap.u32_field("BodyID").unwrap().iter().map(|&b| b == 1).collect();
-            // Shock front: the farthest target particle above half the Hugoniot pressure.
-            let front = (0..x.len())
-                .filter(|&i| target[i] && p[i] > 0.5 * h.pressure)
-                .map(|i| x[i])
-                .fold(f64::MIN, f64::max);
-            // Plateau: target particles between a quarter and three quarters of the way to the front.
-            let plateau: Vec<f64> = (0..x.len())
-                .filter(|&i| target[i] && x[i] > 0.25 * front && x[i] < 0.75 * front)
-                .map(|i| p[i])
-                .collect();
+            let (front, plateau) = shock_plateau(&snap, 0.5 * h.pressure);
             let mean = plateau.iter().sum::<f64>() / plateau.len() as f64;
             let err = mean / h.pressure - 1.0;
             println!(

@@ -81,9 +81,8 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                     // A ring that moved away from the axis keeps its small
                     // mass among heavier neighbours, and its mass-based h
                     // shrinks until it has almost none: keep h at least
-                    // AXIS_H_FLOOR of the number-density h.
-                    // Where the number-density h outgrows the neighbour
-                    // search, the floor is taken at the search's limit.
+                    // AXIS_H_FLOOR of the number-density h (taken at the
+                    // search's limit where that h outgrows the search).
                     let h_number = match solve_h::<D, K>(*h_out, 1.0, local, |_| 1.0, radius[i], set, i) {
                         Ok((h, _, _)) => h,
                         Err((true, _)) => (radius[i] / K::GAMMA).min(set.h_max),

@@ -15,7 +15,8 @@
 //! absorb the ring factor 2π r̃), plus a hoop term along r:
 //!   a_r += (P_i ΔV_i / m_i) r̃'_i / r̃_i,   du_i/dt −= (P_i ΔV_i / m_i) r̃'_i v_r,i / r̃_i,
 //! with r̃' = ∂r̃/∂r, which vanishes on the axis, so the hoop terms stay
-//! regular there. h follows η as in planar SPH; because r̃ also depends on
+//! regular there. h follows η as in planar SPH (held above 0.8 of the
+//! number-density h, `sph::density`); because r̃ also depends on
 //! h, the grad-h coefficient carries ∂ln r̃/∂h (`sph::density`): each
 //! particle's own planar term is scaled by κ_i = 1 + (h_i/2) ∂ln r̃_i/∂h_i
 //! (3/2 on the axis, 1 beyond a support), and the divergence consistent

@@ -70,3 +70,22 @@ pub fn snapshots(dir: &Path) -> usize {
         .filter(|e| e.as_ref().expect("entry").path().extension().is_some_and(|x| x == "h5"))
         .count()
 }
+
+/// A 1D flyer-plate snapshot's shock: the front (the farthest target
+/// particle, body 1, above `threshold`, half the Hugoniot pressure) and the
+/// plateau pressures of the target particles between a quarter and three
+/// quarters of the way to it.
+pub fn shock_plateau(snap: &Snapshot, threshold: f64) -> (f64, Vec<f64>) {
+    let x = column(snap, "Coordinates", 0);
+    let p = f64s(snap, "Pressure");
+    let target: Vec<bool> = snap.u32_field("BodyID").unwrap().iter().map(|&b| b == 1).collect();
+    let front = (0..x.len())
+        .filter(|&i| target[i] && p[i] > threshold)
+        .map(|i| x[i])
+        .fold(f64::MIN, f64::max);
+    let plateau = (0..x.len())
+        .filter(|&i| target[i] && x[i] > 0.25 * front && x[i] < 0.75 * front)
+        .map(|i| p[i])
+        .collect();
+    (front, plateau)
+}
