@@ -3,7 +3,8 @@
 //! Front end ([`workflow`]) → resolved configuration ([`config`]) → engine
 //! ([`run`]): the engine ([`tree`], [`integrate`], [`io`], [`parallel`]) is
 //! generic; the physics ([`sph`], [`eos`], [`kernel`]) plugs into it.
-//! [`analysis`] and [`render`] work on the snapshots it writes.
+//! [`analysis`] and [`render`] work on the snapshots it writes; [`campaign`]
+//! and [`study`] run matrices of workflows and weigh their cost and accuracy.
 
 // Index loops over the D components of small fixed-size vectors read like
 // the equations they implement.
@@ -23,5 +24,6 @@ pub mod parallel;
 pub mod render;
 pub mod run;
 pub mod sph;
+pub mod study;
 pub mod tree;
 pub mod workflow;

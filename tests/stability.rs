@@ -2,11 +2,18 @@
 //! completes with physically sensible results (no NaN, positive density
 //! and energy, conserved momentum, the known answer where there is one) or
 //! stops early with a clear diagnostic (exit 3), never a panic.
+//!
+//! Each case prints one `stability-row` line per scheme: outcome, energy
+//! error, density error (as the case defines it), the shortest time step
+//! and wall time. `scripts/stability.sh` gathers them into
+//! docs/results/stability.md.
 
 mod common;
 
-use common::{column, ejecta, f64s, root, run, shock_plateau, snapshot, text};
+use common::{column, ejecta, f64s, root, run_stats, snapshot, text};
+use ejecta::analysis::measure::shock_plateau;
 use ejecta::eos::{planar_hugoniot, Eos, Tension};
+use std::collections::HashMap;
 
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
 
@@ -14,28 +21,110 @@ fn scheme(s: &str) -> String {
     format!("simulation.scheme={s}")
 }
 
-/// Shock tube with a pressure ratio of 1e6: positivity, finite values and
-/// momentum conserved to round-off in the periodic tube.
-#[test]
-fn shock_tube_with_a_pressure_ratio_of_a_million() {
-    for s in SCHEMES {
-        let (_t, dir) = run("tests/data/workflows/sod_1e6.ej", &[&scheme(s)], &[]);
-        let snap = snapshot(&dir, 2);
-        let rho = f64s(&snap, "Density");
-        let u = f64s(&snap, "InternalEnergy");
-        assert!(rho.iter().all(|r| r.is_finite() && *r > 0.0), "{s}: density");
-        assert!(u.iter().all(|e| e.is_finite() && *e > 0.0), "{s}: energy");
-        let (m, v) = (f64s(&snap, "Masses"), column(&snap, "Velocities", 0));
-        let p: f64 = m.iter().zip(&v).map(|(m, v)| m * v).sum();
-        let scale: f64 = m.iter().zip(&v).map(|(m, v)| m * v.abs()).sum();
-        println!(
-            "sod 1e6 {s}: momentum {p:e} of {scale:e}, max density {:.3}",
-            rho.iter().fold(0.0f64, |a, b| a.max(*b))
-        );
-        assert!(p.abs() < 1e-12 * scale, "{s}: momentum {p} of {scale}");
-        // The strong-shock compression limit (γ+1)/(γ−1) = 6 of the right state.
-        assert!(rho.iter().all(|r| *r < 1.05), "{s}: density above the left state");
+/// One row of the stability table. `density` is the case's density error
+/// and what it measures.
+fn row(case: &str, s: &str, outcome: &str, stats: &HashMap<String, f64>, density: Option<(f64, &str)>) {
+    let get = |k: &str| stats.get(k).copied().unwrap_or(f64::NAN);
+    let density = density.map_or("–".to_string(), |(e, what)| format!("{e:.2e} ({})", what.replace('|', "\\|")));
+    println!(
+        "stability-row | {case} | {s} | {outcome} | {:.1e} | {density} | {:.2e} | {:.2} |",
+        get("energy_error"),
+        get("min_time_step"),
+        get("wall_seconds")
+    );
+}
+
+/// A run that must fail: its exit code and report.
+fn run_failing(workflow: &str, sets: &[&str]) -> (Option<i32>, String) {
+    let tmp = tempfile::tempdir().expect("temporary directory");
+    let file = root().join(workflow);
+    let (out, ck) = (tmp.path().join("out"), tmp.path().join("ck"));
+    let mut args = vec![
+        "run",
+        file.to_str().expect("utf-8"),
+        "--output",
+        out.to_str().expect("utf-8"),
+        "--checkpoint-dir",
+        ck.to_str().expect("utf-8"),
+    ];
+    for s in sets {
+        args.push("--set");
+        args.push(s);
     }
+    let o = ejecta(&args);
+    let report = text(&o);
+    assert!(!report.contains("panicked"), "{report}");
+    (o.status.code(), report)
+}
+
+/// Every density and internal energy of a snapshot is finite and positive.
+fn positive(snap: &ejecta::io::Snapshot, what: &str) {
+    let rho = f64s(snap, "Density");
+    let u = f64s(snap, "InternalEnergy");
+    assert!(rho.iter().all(|r| r.is_finite() && *r > 0.0), "{what}: density");
+    assert!(u.iter().all(|e| e.is_finite() && *e >= 0.0), "{what}: energy");
+}
+
+/// Shock tubes with pressure ratios of 1e3 and 1e6: positivity, finite
+/// values, momentum conserved to round-off in the periodic tube, and the
+/// density's L1 error against the exact Riemann solution.
+#[test]
+fn shock_tubes_with_pressure_ratios_of_a_thousand_and_a_million() {
+    for p_right in [1e-3, 1e-6] {
+        let exact = ejecta::analysis::PeriodicRiemann::new(
+            ejecta::analysis::RiemannState::new(1.0, 0.0, 1.0),
+            ejecta::analysis::RiemannState::new(0.125, 0.0, p_right),
+            1.4,
+            (-1.0, 1.0),
+            0.0,
+        )
+        .expect("valid states");
+        let pressure = format!("body.right.pressure={p_right}");
+        for s in SCHEMES {
+            let (_t, dir, stats) = run_stats("tests/data/workflows/sod_1e6.ej", &[&scheme(s), &pressure]);
+            let snap = snapshot(&dir, 2);
+            positive(&snap, s);
+            let rho = f64s(&snap, "Density");
+            let (m, v) = (f64s(&snap, "Masses"), column(&snap, "Velocities", 0));
+            let p: f64 = m.iter().zip(&v).map(|(m, v)| m * v).sum();
+            let scale: f64 = m.iter().zip(&v).map(|(m, v)| m * v.abs()).sum();
+            let x = column(&snap, "Coordinates", 0);
+            let t = snap.header.time;
+            let l1 = ejecta::analysis::l1_error(
+                &x,
+                rho,
+                |x| exact.sample(x, t).expect("before the fans meet").rho,
+                (-0.5, 0.5),
+            );
+            println!(
+                "sod 1:{:.0e} {s}: momentum {p:e} of {scale:e}, L1(rho) {l1:.4}",
+                1.0 / p_right
+            );
+            assert!(p.abs() < 1e-12 * scale, "{s}: momentum {p} of {scale}");
+            // The strong-shock compression limit (γ+1)/(γ−1) = 6 of the right state.
+            assert!(rho.iter().all(|r| *r < 1.05), "{s}: density above the left state");
+            // Measured: 0.0052 / 0.0053 (1e3), 0.0063 / 0.0066 (1e6).
+            assert!(l1 < 0.012, "{s}: L1(rho) {l1}");
+            row(
+                &format!("shock tube, pressure ratio {:.0e}", 1.0 / p_right),
+                s,
+                "completes",
+                &stats,
+                Some((l1, "L1 against the exact solution")),
+            );
+        }
+    }
+}
+
+/// Mean |ρ/ρ0 − 1| over the particles of a snapshot, ρ0 per body.
+fn density_drift(snap: &ejecta::io::Snapshot, rho0: impl Fn(u32) -> f64) -> f64 {
+    let rho = f64s(snap, "Density");
+    let body = snap.u32_field("BodyID").expect("BodyID");
+    rho.iter()
+        .zip(body)
+        .map(|(r, &b)| (r / rho0(b) - 1.0).abs())
+        .sum::<f64>()
+        / rho.len() as f64
 }
 
 /// A dense square in light gas at the same pressure, at rest, density
@@ -48,7 +137,7 @@ fn density_contrasts_up_to_a_thousand_in_pressure_equilibrium() {
         let mut scatter = Vec::new();
         for s in SCHEMES {
             let density = format!("body.square.density={ratio}");
-            let (_t, dir) = run(
+            let (_t, dir, stats) = run_stats(
                 "workflows/verification/square_2d.ej",
                 &[
                     &scheme(s),
@@ -57,15 +146,22 @@ fn density_contrasts_up_to_a_thousand_in_pressure_equilibrium() {
                     "run.end_time=0.2",
                     "output.every=0.1",
                 ],
-                &[],
             );
             let snap = snapshot(&dir, 2);
+            positive(&snap, s);
             let p = snap
                 .f64_field("SmoothedPressure")
                 .unwrap_or_else(|| snap.f64_field("Pressure").expect("Pressure"))
                 .0;
-            assert!(p.iter().all(|x| x.is_finite() && *x > 0.0), "{s} 1:{ratio}: pressure");
             scatter.push(ejecta::analysis::pressure_scatter(p));
+            let drift = density_drift(&snap, |b| if b == 0 { f64::from(ratio) } else { 1.0 });
+            row(
+                &format!("density contrast 1:{ratio} at equal pressure"),
+                s,
+                &format!("completes; pressure scatter {:.3}", scatter[scatter.len() - 1]),
+                &stats,
+                Some((drift, "mean |ρ/ρ0 − 1|")),
+            );
         }
         println!(
             "contrast 1:{ratio}: pressure scatter {:.3} (ssph), {:.3} (disph)",
@@ -82,35 +178,82 @@ fn density_contrasts_up_to_a_thousand_in_pressure_equilibrium() {
     }
 }
 
+/// Total energy Σ m (u + v²/2) of a snapshot.
+fn total_energy(snap: &ejecta::io::Snapshot) -> f64 {
+    let (m, u, v) = (
+        f64s(snap, "Masses"),
+        f64s(snap, "InternalEnergy"),
+        f64s(snap, "Velocities"),
+    );
+    (0..m.len())
+        .map(|i| m[i] * (u[i] + 0.5 * (v[3 * i].powi(2) + v[3 * i + 1].powi(2) + v[3 * i + 2].powi(2))))
+        .sum::<f64>()
+}
+
 /// A hot gas square expanding into vacuum: the free surface runs out at
 /// the escape speed; total energy, positivity and the centre of mass hold.
 #[test]
 fn hot_gas_expands_into_vacuum() {
     for s in SCHEMES {
-        let (_t, dir) = run("tests/data/workflows/expansion_gas_2d.ej", &[&scheme(s)], &[]);
+        let (_t, dir, stats) = run_stats("tests/data/workflows/expansion_gas_2d.ej", &[&scheme(s)]);
         let (first, last) = (snapshot(&dir, 0), snapshot(&dir, 2));
-        let energy = |snap: &ejecta::io::Snapshot| {
-            let (m, u, v) = (
-                f64s(snap, "Masses"),
-                f64s(snap, "InternalEnergy"),
-                f64s(snap, "Velocities"),
-            );
-            (0..m.len())
-                .map(|i| m[i] * (u[i] + 0.5 * (v[3 * i].powi(2) + v[3 * i + 1].powi(2))))
-                .sum::<f64>()
-        };
-        let error = energy(&last) / energy(&first) - 1.0;
+        let error = total_energy(&last) / total_energy(&first) - 1.0;
         let (x, m) = (column(&last, "Coordinates", 0), f64s(&last, "Masses"));
         let centre: f64 = x.iter().zip(m).map(|(x, m)| x * m).sum::<f64>() / m.iter().sum::<f64>();
-        let rho = f64s(&last, "Density");
-        let u = f64s(&last, "InternalEnergy");
         println!("expansion {s}: energy error {error:+.1e}, centre of mass {centre:+.1e}");
         // Measured: -4.0e-4 (ssph), -3.8e-4 (disph).
         assert!(error.abs() < 2e-3, "{s}: energy error {error}");
         assert!(centre.abs() < 1e-12, "{s}: centre of mass moved to {centre}");
-        assert!(
-            rho.iter().chain(u).all(|x| x.is_finite() && *x > 0.0),
-            "{s}: positivity"
+        positive(&last, s);
+        row("hot gas expanding into vacuum", s, "completes", &stats, None);
+    }
+}
+
+/// The same expansion with `h_max` below the h the expanding gas needs:
+/// the run completes, and the log and the summary say how many particle
+/// evaluations were held at h_max.
+#[test]
+fn particles_reaching_h_max_are_reported() {
+    for s in SCHEMES {
+        let tmp = tempfile::tempdir().expect("temporary directory");
+        let file = root().join("tests/data/workflows/expansion_gas_2d.ej");
+        let (out, ck) = (tmp.path().join("out"), tmp.path().join("ck"));
+        let sets = [scheme(s), "simulation.kernel.h_max=0.02".to_string()];
+        let o = ejecta(&[
+            "run",
+            file.to_str().expect("utf-8"),
+            "--stats",
+            "--set",
+            &sets[0],
+            "--set",
+            &sets[1],
+            "--output",
+            out.to_str().expect("utf-8"),
+            "--checkpoint-dir",
+            ck.to_str().expect("utf-8"),
+        ]);
+        let report = text(&o);
+        assert_eq!(o.status.code(), Some(0), "{report}");
+        let stats: HashMap<String, f64> = String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .filter_map(|l| Some((l.split_once(' ')?.0.to_string(), l.split_once(' ')?.1.parse().ok()?)))
+            .collect();
+        let held = stats["h_max_clamps"];
+        println!("h_max {s}: {held} particle evaluations held at h_max");
+        // Initial h = 0.013; the square doubles its size by t = 0.3.
+        assert!(held > 1000.0, "{s}: {held}");
+        assert!(report.contains("reached h_max = 2e-2 m"), "{report}");
+        let h = f64s(&snapshot(&out, 2), "SmoothingLength")
+            .iter()
+            .fold(0.0f64, |a, b| a.max(*b));
+        assert!(h <= 0.02, "{s}: h {h} above h_max");
+        positive(&snapshot(&out, 2), s);
+        row(
+            "hot gas expanding with h reaching h_max",
+            s,
+            &format!("completes; {held:.0} evaluations held at h_max, reported"),
+            &stats,
+            None,
         );
     }
 }
@@ -119,7 +262,7 @@ fn hot_gas_expands_into_vacuum() {
 #[test]
 fn noh_2d_post_shock_density() {
     for s in SCHEMES {
-        let (_t, dir) = run("tests/data/workflows/noh_2d.ej", &[&scheme(s)], &[]);
+        let (_t, dir, stats) = run_stats("tests/data/workflows/noh_2d.ej", &[&scheme(s)]);
         let snap = snapshot(&dir, 1);
         let (x, y) = (column(&snap, "Coordinates", 0), column(&snap, "Coordinates", 1));
         let rho = f64s(&snap, "Density");
@@ -133,9 +276,56 @@ fn noh_2d_post_shock_density() {
             "noh_2d {s}: post-shock density {mean:.2} (exact 16) over {} particles",
             inner.len()
         );
-        assert!(rho.iter().all(|r| r.is_finite() && *r > 0.0), "{s}: density");
+        positive(&snap, s);
         // Measured: 14.7 (ssph), 14.4 (disph) at this resolution.
         assert!((mean / 16.0 - 1.0).abs() < 0.2, "{s}: post-shock density {mean}");
+        row(
+            "Noh implosion, 2D",
+            s,
+            "completes",
+            &stats,
+            Some(((mean / 16.0 - 1.0).abs(), "post-shock density against 16")),
+        );
+    }
+}
+
+/// Noh's implosion in 3D, on an octant behind three mirror planes:
+/// post-shock density 64 for γ = 5/3, reached to within the resolution's
+/// smearing (the shocked region is 7 lattice spacings across at t = 0.3).
+#[test]
+fn noh_3d_post_shock_density() {
+    for s in SCHEMES {
+        let (_t, dir, stats) = run_stats("tests/data/workflows/noh_3d.ej", &[&scheme(s)]);
+        let snap = snapshot(&dir, 1);
+        let pos = f64s(&snap, "Coordinates");
+        assert!(pos.iter().all(|&c| c >= 0.0), "{s}: a particle crossed a mirror plane");
+        let rho = f64s(&snap, "Density");
+        let inner: Vec<f64> = (0..rho.len())
+            .filter(|&i| {
+                (0.04..0.08).contains(&(pos[3 * i].powi(2) + pos[3 * i + 1].powi(2) + pos[3 * i + 2].powi(2)).sqrt())
+            })
+            .map(|i| rho[i])
+            .collect();
+        let mean = inner.iter().sum::<f64>() / inner.len() as f64;
+        println!(
+            "noh_3d {s}: post-shock density {mean:.2} (exact 64) over {} particles",
+            inner.len()
+        );
+        positive(&snap, s);
+        // Measured: 45.8 (ssph), 44.7 (disph).
+        assert!((mean / 64.0 - 1.0).abs() < 0.4, "{s}: post-shock density {mean}");
+        assert!(
+            stats["energy_error"].abs() < 1e-2,
+            "{s}: energy error {}",
+            stats["energy_error"]
+        );
+        row(
+            "Noh implosion, 3D (octant)",
+            s,
+            "completes",
+            &stats,
+            Some(((mean / 64.0 - 1.0).abs(), "post-shock density against 64")),
+        );
     }
 }
 
@@ -153,51 +343,315 @@ fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
         for s in SCHEMES {
             let velocity = format!("body.flyer.velocity=({} km/s)", speed / 1e3);
             let end_time = format!("run.end_time={end}");
-            let (_t, dir) = run(
+            let (_t, dir, stats) = run_stats(
                 "workflows/verification/hugoniot_al_1d.ej",
                 &[&scheme(s), &velocity, &end_time, "output.every_steps=100000"],
-                &[],
             );
             let n = common::snapshots(&dir);
             let snap = snapshot(&dir, n as u32 - 1);
-            let (_front, plateau) = shock_plateau(&snap, 0.5 * h.pressure);
+            positive(&snap, s);
+            let (_front, plateau) = shock_plateau(&snap, 1, 0.5 * h.pressure).expect("a plateau");
             let mean = plateau.iter().sum::<f64>() / plateau.len().max(1) as f64;
             let err = mean / h.pressure - 1.0;
+            // The plateau's density against the Hugoniot's.
+            let (x, rho) = (column(&snap, "Coordinates", 0), f64s(&snap, "Density"));
+            let front = x
+                .iter()
+                .zip(f64s(&snap, "Pressure"))
+                .filter(|(_, p)| **p > 0.5 * h.pressure)
+                .map(|(x, _)| *x)
+                .fold(f64::MIN, f64::max);
+            let body = snap.u32_field("BodyID").expect("BodyID");
+            let shocked: Vec<f64> = (0..x.len())
+                .filter(|&i| body[i] == 1 && x[i] > 0.25 * front && x[i] < 0.75 * front)
+                .map(|i| rho[i])
+                .collect();
+            let rho_err = shocked.iter().sum::<f64>() / shocked.len().max(1) as f64 / h.density - 1.0;
             println!(
-                "hugoniot {} km/s {s}: plateau {:.4} GPa vs {:.4} GPa ({:+.2}%) over {} particles",
+                "hugoniot {} km/s {s}: plateau {:.4} GPa vs {:.4} GPa ({:+.2}%) over {} particles, density {:+.2}%",
                 speed / 1e3,
                 mean / 1e9,
                 h.pressure / 1e9,
                 100.0 * err,
-                plateau.len()
+                plateau.len(),
+                100.0 * rho_err
             );
             assert!(plateau.len() > 10, "{s} {speed}: no plateau");
             // Measured: within 0.35 % at every speed.
             assert!(err.abs() < 0.05, "{s} {speed}: plateau {mean} vs {}", h.pressure);
+            assert!(rho_err.abs() < 0.05, "{s} {speed}: plateau density off by {rho_err}");
+            row(
+                &format!("Al on Al at {} km/s (1D)", speed / 1e3),
+                s,
+                &format!("completes; plateau pressure {:+.2} %", 100.0 * err),
+                &stats,
+                Some((rho_err.abs(), "plateau density against the Hugoniot")),
+            );
         }
     }
 }
 
-/// One particle has no neighbours: its h grows without bound, and the run
-/// stops at once with exit 3 naming the quantity and the particle.
+/// An aluminium block released from 11 % cold compression into vacuum,
+/// with its energy on the isentrope through the reference state. The
+/// rarefactions from its faces meet at the centre in tension beyond the
+/// Tillotson cut (0.8 ρ0), so the strengthless block breaks up: the run
+/// must complete without NaN or negative density, conserve momentum, and
+/// report the energies it raises to 0 where the discrete energy equation
+/// dips below zero near u = 0. SSPH's fragments clump into rings (the
+/// tensile instability); DISPH's spread more evenly.
 #[test]
-fn a_lone_particle_stops_with_a_clear_error() {
-    let tmp = tempfile::tempdir().unwrap();
-    let file = root().join("tests/data/workflows/one_particle.ej");
-    let out = tmp.path().join("out");
-    let o = ejecta(&[
-        "run",
-        file.to_str().unwrap(),
-        "--output",
-        out.to_str().unwrap(),
-        "--checkpoint-dir",
-        tmp.path().join("ck").to_str().unwrap(),
-    ]);
-    let report = text(&o);
-    assert_eq!(o.status.code(), Some(3), "{report}");
-    assert!(
-        report.contains("smoothing length") && report.contains("particle"),
-        "{report}"
+fn aluminium_block_released_from_compression() {
+    let al = ejecta::materials::preset("aluminium")
+        .expect("in the library")
+        .tillotson(Tension::Allow, 0.0);
+    let u = ejecta::eos::isentrope_energy(&al, 2700.0, 0.0, 3000.0, 400).expect("the isentrope");
+    let energy = format!("body.block.internal_energy={u} J/kg");
+    for s in SCHEMES {
+        let (_t, dir, stats) = run_stats("tests/data/workflows/released_al_2d.ej", &[&scheme(s), &energy]);
+        let (first, last) = (snapshot(&dir, 0), snapshot(&dir, 4));
+        positive(&last, s);
+        let rms = |snap: &ejecta::io::Snapshot| {
+            let (x, y) = (column(snap, "Coordinates", 0), column(snap, "Coordinates", 1));
+            (x.iter().zip(&y).map(|(x, y)| x * x + y * y).sum::<f64>() / x.len() as f64).sqrt()
+        };
+        let growth = rms(&last) / rms(&first);
+        let (m, v) = (f64s(&last, "Masses"), f64s(&last, "Velocities"));
+        let px: f64 = (0..m.len()).map(|i| m[i] * v[3 * i]).sum();
+        let scale: f64 = (0..m.len()).map(|i| m[i] * v[3 * i].abs()).sum();
+        println!(
+            "released Al {s}: u0 {u:.4e} J/kg, rms radius x{growth:.2}, energy error {:+.2e} with {} clamps, momentum {px:e} of {scale:e}",
+            stats["energy_error"], stats["energy_clamps"]
+        );
+        assert!(growth > 1.1, "{s}: the block did not expand: x{growth}");
+        assert!(px.abs() < 1e-10 * scale, "{s}: momentum {px} of {scale}");
+        assert!(stats["energy_clamps"] > 0.0, "the clamps are counted");
+        // Measured: +0.26 (ssph) and +0.13 (disph) of the small stored
+        // compression energy, all of it from raised energies.
+        assert!(
+            stats["energy_error"] < 0.5,
+            "{s}: energy error {}",
+            stats["energy_error"]
+        );
+        row(
+            "Al block released from 11 % compression",
+            s,
+            &format!(
+                "completes; breaks up (rms radius ×{growth:.2}); {:.0} negative energies raised to 0, reported",
+                stats["energy_clamps"]
+            ),
+            &stats,
+            None,
+        );
+    }
+}
+
+/// Cold gas (P = 1e-12) in uniform bulk flow through a periodic box: with
+/// no pressure and no relative motion nothing limits the step but the
+/// outputs, and after four crossings every particle is where the flow
+/// took it, exactly, with none lost or duplicated.
+#[test]
+fn cold_pressureless_bulk_flow_crosses_the_box() {
+    for s in SCHEMES {
+        let (_t, dir, stats) = run_stats("tests/data/workflows/cold_flow_2d.ej", &[&scheme(s)]);
+        let (first, last) = (snapshot(&dir, 0), snapshot(&dir, 4));
+        let t = last.header.time;
+        let (x0, y0) = (column(&first, "Coordinates", 0), column(&first, "Coordinates", 1));
+        let (id0, id) = (
+            first.u64_field("ParticleIDs").expect("ids"),
+            last.u64_field("ParticleIDs").expect("ids"),
+        );
+        assert_eq!(id0, id, "{s}: ids in order, none lost or duplicated");
+        let (x, y) = (column(&last, "Coordinates", 0), column(&last, "Coordinates", 1));
+        let wrap = |a: f64| a - a.floor();
+        let off = (0..x.len())
+            .map(|i| {
+                let dx = (wrap(x0[i] + t) - x[i]).abs();
+                let dy = (wrap(y0[i] + 0.5 * t) - y[i]).abs();
+                dx.min(1.0 - dx).max(dy.min(1.0 - dy))
+            })
+            .fold(0.0f64, f64::max);
+        // Against the start: the summed density of a lattice is not exactly ρ0.
+        let (rho0, rho) = (f64s(&first, "Density"), f64s(&last, "Density"));
+        let drift = rho
+            .iter()
+            .zip(rho0)
+            .map(|(r, r0)| (r / r0 - 1.0).abs())
+            .fold(0.0f64, f64::max);
+        println!("cold flow {s}: t = {t}, largest displacement error {off:e}, density drift {drift:e}");
+        positive(&last, s);
+        assert!(off < 1e-12, "{s}: a particle is {off} off its path");
+        assert!(drift < 1e-12, "{s}: density drift {drift}");
+        row(
+            "cold pressureless bulk flow, 4 box crossings",
+            s,
+            "completes; paths exact",
+            &stats,
+            Some((drift, "max |ρ/ρ(0) − 1|")),
+        );
+    }
+}
+
+/// The square test to 10 times its usual end time: the contact stays in
+/// pressure balance for DISPH and the energy drift stays bounded.
+#[test]
+fn square_test_to_ten_times_its_end_time() {
+    let mut scatter = Vec::new();
+    for s in SCHEMES {
+        let (_t, dir, stats) = run_stats(
+            "workflows/verification/square_2d.ej",
+            &[&scheme(s), "run.end_time=10", "output.every=5"],
+        );
+        let snap = snapshot(&dir, 2);
+        assert!((snap.header.time - 10.0).abs() < 1e-12);
+        positive(&snap, s);
+        let f = ejecta::analysis::measure::Measure::Square2d
+            .figures(&dir)
+            .expect("measured");
+        let (p, shape) = (f[0].value, f[1].value);
+        let drift = density_drift(&snap, |b| if b == 0 { 4.0 } else { 1.0 });
+        println!(
+            "square to t = 10 {s}: pressure scatter {p:.3}, shape error {shape:.3}, energy error {:.1e}",
+            stats["energy_error"]
+        );
+        assert!(
+            stats["energy_error"].abs() < 1e-3,
+            "{s}: energy {}",
+            stats["energy_error"]
+        );
+        row(
+            "square test to t = 10 (10×)",
+            s,
+            &format!("completes; pressure scatter {p:.3}, shape error {shape:.3}"),
+            &stats,
+            Some((drift, "mean |ρ/ρ0 − 1|")),
+        );
+        scatter.push(p);
+    }
+    // Measured: 0.13 (ssph), 0.04 (disph).
+    assert!(scatter[1] < 0.5 * scatter[0] && scatter[1] < 0.08, "{scatter:?}");
+}
+
+/// The Gresho–Chan vortex to t = 10, 10 times its usual end time: the
+/// energy drift stays bounded; the vortex decays by viscosity and noise,
+/// measured by the L1 error of v_φ at t = 1 and t = 10.
+#[test]
+fn gresho_vortex_to_ten_times_its_end_time() {
+    for s in SCHEMES {
+        let (_t, dir, stats) = run_stats("tests/data/workflows/gresho_2d.ej", &[&scheme(s)]);
+        let l1 = |k: u32| {
+            let snap = snapshot(&dir, k);
+            positive(&snap, s);
+            let (x, y) = (column(&snap, "Coordinates", 0), column(&snap, "Coordinates", 1));
+            let (vx, vy) = (column(&snap, "Velocities", 0), column(&snap, "Velocities", 1));
+            let n = x.len() as f64;
+            (0..x.len())
+                .map(|i| {
+                    let r = x[i].hypot(y[i]).max(1e-12);
+                    let v_phi = (-y[i] * vx[i] + x[i] * vy[i]) / r;
+                    (v_phi - ejecta::analysis::gresho_v_phi(r)).abs()
+                })
+                .sum::<f64>()
+                / n
+        };
+        let (early, late) = (l1(1), l1(10));
+        println!(
+            "gresho {s}: L1(v_phi) {early:.3} at t = 1, {late:.3} at t = 10; energy error {:.1e}",
+            stats["energy_error"]
+        );
+        assert!(early < 0.1, "{s}: L1 at t = 1 {early}");
+        assert!(late < 0.3, "{s}: L1 at t = 10 {late}");
+        assert!(
+            stats["energy_error"].abs() < 2e-3,
+            "{s}: energy {}",
+            stats["energy_error"]
+        );
+        row(
+            "Gresho vortex to t = 10 (10×)",
+            s,
+            &format!("completes; L1(v_φ) {early:.3} at t = 1, {late:.3} at t = 10"),
+            &stats,
+            None,
+        );
+    }
+}
+
+/// A uniform gas at rest with a particle exactly on the periodic boundary
+/// stays exactly at rest: the wrap is consistent.
+#[test]
+fn a_particle_on_the_periodic_boundary_changes_nothing() {
+    for s in SCHEMES {
+        let (_t, dir, stats) = run_stats("tests/data/workflows/boundary_particle_1d.ej", &[&scheme(s)]);
+        let (first, last) = (snapshot(&dir, 0), snapshot(&dir, 2));
+        let x0 = column(&first, "Coordinates", 0);
+        assert!(x0.contains(&-1.0), "{s}: a particle starts on the boundary");
+        let v = column(&last, "Velocities", 0);
+        let rho = f64s(&last, "Density");
+        let vmax = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let drift = rho.iter().map(|r| (r - 1.0).abs()).fold(0.0f64, f64::max);
+        println!("boundary particle {s}: max speed {vmax:e}, density drift {drift:e}");
+        assert!(vmax < 1e-12, "{s}: speed {vmax}");
+        assert!(drift < 1e-3, "{s}: density {drift}");
+        row(
+            "a particle exactly on a periodic boundary",
+            s,
+            "completes; stays at rest",
+            &stats,
+            Some((drift, "max |ρ/ρ0 − 1|")),
+        );
+    }
+}
+
+fn failure_row(case: &str, s: &str, outcome: &str) {
+    println!("stability-row | {case} | {s} | {outcome} | – | – | – | – |");
+}
+
+/// One particle has no neighbours, and two particles a spacing apart too
+/// few: h grows without bound, and the run stops at once with exit 3
+/// naming the quantity and the particle.
+#[test]
+fn one_or_two_particles_stop_with_a_clear_error() {
+    for (case, file) in [
+        ("a single particle", "tests/data/workflows/one_particle.ej"),
+        ("two particles", "tests/data/workflows/two_particles.ej"),
+    ] {
+        for s in SCHEMES {
+            let (code, report) = run_failing(file, &[&scheme(s)]);
+            assert_eq!(code, Some(3), "{report}");
+            assert!(
+                report.contains("h: the smoothing length keeps growing") && report.contains("particle index 0"),
+                "{report}"
+            );
+            failure_row(
+                case,
+                s,
+                "exit 3 at set-up: \"h: the smoothing length keeps growing (h runaway)\", particle named",
+            );
+        }
+    }
+}
+
+/// Bodies fill space exclusively, so no two particles can start at the
+/// same place: a body whose every site is taken by an earlier one is an
+/// error, not a set of coincident particles.
+#[test]
+fn a_body_that_would_only_duplicate_another_is_refused() {
+    let tmp = tempfile::tempdir().expect("temporary directory");
+    let file = tmp.path().join("coincident.ej");
+    std::fs::write(
+        &file,
+        "simulation \"coincident\" { dimensions 2 domain { min (0, 0) max (1, 1) boundary periodic } }\n\
+         material gas { eos ideal_gas { gamma 5/3 } }\n\
+         body a { material gas region box { min (0, 0) max (1, 1) } lattice cubic { spacing 0.05 } density 1 pressure 1 }\n\
+         body b { material gas region box { min (0.4, 0.4) max (0.6, 0.6) } lattice cubic { spacing 0.05 } density 1 pressure 1 }\n\
+         run { end_time 0.1 }\n",
+    )
+    .expect("write");
+    let (code, report) = run_failing(file.to_str().expect("utf-8"), &[]);
+    assert!(matches!(code, Some(1) | Some(3)), "{code:?}: {report}");
+    assert!(report.contains("body `b` has no particles"), "{report}");
+    failure_row(
+        "coincident particles (a body over another)",
+        "both",
+        "refused at set-up: \"body `b` has no particles\"",
     );
-    assert!(!report.contains("panicked"), "{report}");
 }

@@ -5,8 +5,10 @@
 
 mod common;
 
-use common::{column, f64s, run, shock_plateau, snapshot};
-use ejecta::analysis::{self, Rect, RiemannState};
+use common::{column, f64s, run, snapshot};
+use ejecta::analysis;
+use ejecta::analysis::measure::shock_plateau;
+use ejecta::analysis::measure::Measure;
 use ejecta::eos::{planar_hugoniot, Eos, Tension};
 
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
@@ -17,36 +19,34 @@ fn scheme(s: &str) -> String {
 
 #[test]
 fn sod_1d_density_l1_against_the_exact_riemann_solution() {
-    let exact = analysis::PeriodicRiemann::new(
-        RiemannState::new(1.0, 0.0, 1.0),
-        RiemannState::new(0.125, 0.0, 0.1),
-        1.4,
-        (-1.0, 1.0),
-        0.0,
-    )
-    .expect("valid states");
     for s in SCHEMES {
         let (_t, dir) = run("workflows/verification/sod_1d.ej", &[&scheme(s)], &[]);
         let snap = snapshot(&dir, 4);
         assert!((snap.header.time - 0.2).abs() < 1e-12);
-        let x = column(&snap, "Coordinates", 0);
-        let v = column(&snap, "Velocities", 0);
-        let rho = f64s(&snap, "Density");
-        let p = f64s(&snap, "Pressure");
-        let at = |x: f64| exact.sample(x, 0.2).expect("fans do not meet before t = 0.2");
-        let l1_rho = analysis::l1_error(&x, rho, |x| at(x).rho, (-0.5, 0.5));
-        let l1_v = analysis::l1_error(&x, &v, |x| at(x).u, (-0.5, 0.5));
-        let l1_p = analysis::l1_error(&x, p, |x| at(x).p, (-0.5, 0.5));
+        let f = figures(Measure::Sod1d, &dir);
+        let (l1_rho, l1_v, l1_p) = (f("l1_density"), f("l1_velocity"), f("l1_pressure"));
         println!("sod_1d {s}: L1 rho {l1_rho:.5}, v {l1_v:.5}, p {l1_p:.5}");
-        // Measured: 0.0035 (ssph), 0.0036 (disph).
+        // Measured: 0.0032 (ssph), 0.0036 (disph).
         assert!(l1_rho < 0.0055, "{s}: L1(rho) = {l1_rho}");
         assert!(l1_v < 0.012, "{s}: L1(v) = {l1_v}");
         assert!(l1_p < 0.007, "{s}: L1(p) = {l1_p}");
         // Periodic box: total momentum stays zero to round-off.
+        let v = column(&snap, "Velocities", 0);
         let m = f64s(&snap, "Masses");
         let momentum: f64 = m.iter().zip(&v).map(|(m, v)| m * v).sum();
         let scale: f64 = m.iter().zip(&v).map(|(m, v)| m * v.abs()).sum();
         assert!(momentum.abs() < 1e-13 * scale, "{s}: momentum {momentum} of {scale}");
+    }
+}
+
+/// The figures of a measure on the run in `dir`, by name.
+fn figures(measure: Measure, dir: &std::path::Path) -> impl Fn(&str) -> f64 {
+    let f = measure.figures(dir).expect("the run can be measured");
+    move |name| {
+        f.iter()
+            .find(|x| x.name == name)
+            .unwrap_or_else(|| panic!("no figure {name}"))
+            .value
     }
 }
 
@@ -56,17 +56,13 @@ fn sedov_2d_shock_radius() {
     assert!((expected - 0.365).abs() < 1e-3);
     for s in SCHEMES {
         let (_t, dir) = run("workflows/verification/sedov_2d.ej", &[&scheme(s)], &[]);
-        let snap = snapshot(&dir, 2);
-        let x = column(&snap, "Coordinates", 0);
-        let y = column(&snap, "Coordinates", 1);
-        let r: Vec<f64> = x.iter().zip(&y).map(|(x, y)| (x - 0.5).hypot(y - 0.5)).collect();
-        let radius = analysis::shock_radius_binned(&r, f64s(&snap, "Density"), 1.0, 64);
-        let err = radius / expected - 1.0;
+        let f = figures(Measure::Sedov2d, &dir);
+        let (radius, err) = (f("shock_radius"), f("shock_radius_error"));
         println!(
             "sedov_2d {s}: shock radius {radius:.4} vs {expected:.4} ({:+.2}%)",
             100.0 * err
         );
-        // Measured: +1.0% (ssph), +2.3% (disph).
+        // Measured: +1.2% (ssph), +1.8% (disph).
         assert!(err.abs() < 0.04, "{s}: radius {radius} vs {expected}");
     }
 }
@@ -202,30 +198,16 @@ fn sedov_2d_quarter_with_mirror_planes_matches_the_full_box() {
 
 #[test]
 fn square_2d_disph_keeps_pressure_uniform_and_the_square_square() {
-    let mut figures = Vec::new();
+    let mut results = Vec::new();
     for s in SCHEMES {
         let (_t, dir) = run("workflows/verification/square_2d.ej", &[&scheme(s)], &[]);
-        let snap = snapshot(&dir, 2);
-        assert!((snap.header.time - 1.0).abs() < 1e-12);
-        let x = column(&snap, "Coordinates", 0);
-        let y = column(&snap, "Coordinates", 1);
-        let inner: Vec<bool> = snap
-            .u32_field("BodyID")
-            .expect("BodyID")
-            .iter()
-            .map(|&b| b == 0)
-            .collect();
-        // The pressure that drives each scheme: P for SSPH, ȳ^(1/α) for DISPH.
-        let p = snap
-            .f64_field("SmoothedPressure")
-            .unwrap_or_else(|| snap.f64_field("Pressure").expect("Pressure"))
-            .0;
-        let scatter = analysis::pressure_scatter(p);
-        let shape = analysis::square_shape_error(&x, &y, &inner, Rect::SQUARE_TEST, 200);
+        assert!((snapshot(&dir, 2).header.time - 1.0).abs() < 1e-12);
+        let f = figures(Measure::Square2d, &dir);
+        let (scatter, shape) = (f("pressure_scatter"), f("shape_error"));
         println!("square_2d {s}: pressure scatter {scatter:.4}, shape error {shape:.4}");
-        figures.push((scatter, shape));
+        results.push((scatter, shape));
     }
-    let (ssph, disph) = (figures[0], figures[1]);
+    let (ssph, disph) = (results[0], results[1]);
     // Measured: disph 0.032 / 0.03, ssph 0.12 / 0.1.
     assert!(disph.0 < 0.05, "disph pressure scatter {}", disph.0);
     assert!(disph.0 < 0.5 * ssph.0, "disph {} should beat ssph {}", disph.0, ssph.0);
@@ -246,7 +228,7 @@ fn hugoniot_al_1d_plateau_and_shock_speed() {
         let mut fronts = Vec::new();
         for k in [1, 3] {
             let snap = snapshot(&dir, k);
-            let (front, plateau) = shock_plateau(&snap, 0.5 * h.pressure);
+            let (front, plateau) = shock_plateau(&snap, 1, 0.5 * h.pressure).expect("a plateau");
             let mean = plateau.iter().sum::<f64>() / plateau.len() as f64;
             let err = mean / h.pressure - 1.0;
             println!(
@@ -295,36 +277,24 @@ fn slab_at_rest_stays_at_rest() {
 
 #[test]
 fn kh_2d_mode_grows() {
+    let sigma = analysis::kh_linear_growth_rate(1.0, 2.0, 1.0, 0.5);
     for s in SCHEMES {
         let (_t, dir) = run(
             "workflows/verification/kh_2d.ej",
             &[&scheme(s), "run.end_time=1.0"],
             &[],
         );
-        let amp = |k: u32| {
-            let snap = snapshot(&dir, k);
-            let x = column(&snap, "Coordinates", 0);
-            let y = column(&snap, "Coordinates", 1);
-            let vy = column(&snap, "Velocities", 1);
-            let vol: Vec<f64> = f64s(&snap, "Masses")
-                .iter()
-                .zip(f64s(&snap, "Density"))
-                .map(|(m, r)| m / r)
-                .collect();
-            (snap.header.time, analysis::kh_mode_amplitude(&x, &y, &vy, &vol))
-        };
-        let (t0, a0) = amp(0);
-        let (th, ah) = amp(2);
-        let (t1, a1) = amp(4);
-        assert!(t0 == 0.0 && (th - 0.5).abs() < 1e-12 && (t1 - 1.0).abs() < 1e-12);
-        // Exponential growth rate after the initial transient, against the
-        // sharp-interface linear rate σ = k Δv √(ρ1 ρ2)/(ρ1 + ρ2) = 5.92
-        // (the smooth McNally profile grows somewhat slower).
-        let rate = (a1 / ah).ln() / (t1 - th);
-        let sigma = analysis::kh_linear_growth_rate(1.0, 2.0, 1.0, 0.5);
-        println!("kh_2d {s}: mode amplitude {a0:.4} -> {ah:.4} (t = 0.5) -> {a1:.4} (t = 1); growth rate {rate:.2} vs linear {sigma:.2}");
+        assert!((snapshot(&dir, 2).header.time - 0.5).abs() < 1e-12);
+        assert!((snapshot(&dir, 4).header.time - 1.0).abs() < 1e-12);
+        // Exponential growth rate from t = 0.5 to 1, after the initial
+        // transient, against the sharp-interface linear rate
+        // σ = k Δv √(ρ1 ρ2)/(ρ1 + ρ2) = 5.92 (the smooth McNally profile
+        // grows somewhat slower).
+        let f = figures(Measure::KelvinHelmholtz, &dir);
+        let (rate, gain) = (f("growth_rate"), f("amplitude_gain"));
+        println!("kh_2d {s}: mode amplitude x{gain:.2} by t = 1; growth rate {rate:.2} vs linear {sigma:.2}");
         // Measured: 2.8 (disph), 2.7 (ssph) at 64 x 64.
         assert!(rate > sigma / 2.5, "{s}: growth rate {rate} vs {sigma}");
-        assert!(a1 > 3.0 * a0, "{s}: the mode must grow: {a0} -> {a1}");
+        assert!(gain > 3.0, "{s}: the mode must grow: x{gain}");
     }
 }

@@ -7,6 +7,9 @@
 use crate::config::{Config, Geometry, Profile, Region};
 use crate::io::Snapshot;
 
+/// Pierazzo et al. (2008) fit n over d/a = 4–10.
+pub const DECAY_RANGE: (f64, f64) = (4.0, 10.0);
+
 /// The geometry of a vertical impact: a spherical projectile moving down
 /// (along the last axis) onto a target whose top surface is flat.
 #[derive(Clone, Debug, PartialEq)]

@@ -7,13 +7,15 @@
 //! - [`kh`]: Kelvin–Helmholtz mode amplitude and linear growth rate;
 //! - [`hydrostatic`]: square-test pressure scatter and shape error;
 //! - [`gresho`]: Gresho–Chan vortex;
-//! - [`impact`]: peak shock pressure (P_cc, n), crater, ejecta and energy of impacts.
+//! - [`impact`]: peak shock pressure (P_cc, n), crater, ejecta and energy of impacts;
+//! - [`measure`]: the accuracy figures of a finished run of a shipped problem.
 
 pub mod errors;
 pub mod gresho;
 pub mod hydrostatic;
 pub mod impact;
 pub mod kh;
+pub mod measure;
 pub mod riemann;
 pub mod sedov;
 

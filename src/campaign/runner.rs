@@ -22,6 +22,8 @@ pub struct Options {
     pub threads: Option<usize>,
     /// The `ejecta` executable for the members.
     pub exe: PathBuf,
+    /// Run the sweeps' `quick` subsets.
+    pub quick: bool,
 }
 
 /// How a member ended in this invocation.
@@ -50,11 +52,13 @@ impl Outcome {
 }
 
 /// The file whose presence marks a finished member: the `--stats` lines of
-/// its (last) process.
+/// its (last) process, then its accuracy figures.
 const SUMMARY: &str = "summary.txt";
+/// The summary line of a finished member whose figures could not be measured.
+const MEASURE_ERROR: &str = "measure_error";
 
 pub fn run(c: &Campaign, o: &Options) -> Result<Outcome, String> {
-    let members = c.members();
+    let members = c.members(o.quick);
     // Every member is checked before anything runs.
     let mut errors = String::new();
     for m in &members {
@@ -75,6 +79,7 @@ pub fn run(c: &Campaign, o: &Options) -> Result<Outcome, String> {
     let results: Mutex<Vec<Option<Status>>> = Mutex::new(vec![None; total]);
     let start = Instant::now();
     let progress = Mutex::new((0usize, 0usize, 0usize)); // finished now, failed, skipped
+    let running = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|scope| {
         for _ in 0..o.jobs.max(1) {
             scope.spawn(|| loop {
@@ -82,7 +87,9 @@ pub fn run(c: &Campaign, o: &Options) -> Result<Outcome, String> {
                     break;
                 };
                 let m = &members[k];
+                running.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let status = run_member(c, m, &o.out.join(&m.name), &o.exe, threads);
+                let now = running.fetch_sub(1, std::sync::atomic::Ordering::SeqCst) - 1;
                 let mut p = progress.lock().expect("progress");
                 match &status {
                     Status::Skipped => p.2 += 1,
@@ -93,15 +100,15 @@ pub fn run(c: &Campaign, o: &Options) -> Result<Outcome, String> {
                     }
                 }
                 let (done, failed, skipped) = *p;
-                let left = total - done - failed - skipped;
+                let left = total.saturating_sub(done + failed + skipped + now);
                 let eta = if done > 0 {
                     let per = start.elapsed().as_secs_f64() / done as f64;
-                    format!(", about {:.0} s left", per * left as f64 / o.jobs.max(1) as f64)
+                    format!(", about {:.0} s left", per * (left + now) as f64 / o.jobs.max(1) as f64)
                 } else {
                     String::new()
                 };
                 tracing::info!(
-                    "campaign {}: {} of {total} done ({skipped} earlier), {failed} failed, {left} to go{eta}",
+                    "campaign {}: {} of {total} done ({skipped} earlier), {now} running, {failed} failed, {left} waiting{eta}",
                     c.name,
                     done + skipped
                 );
@@ -185,29 +192,45 @@ fn run_member(c: &Campaign, m: &Member, dir: &Path, exe: &Path, threads: usize) 
         .filter(|l| l.split_whitespace().count() == 2)
         .map(|l| format!("{l}\n"))
         .collect();
-    let text = format!("resumed {}\n{stats}", u8::from(resumed));
+    let mut text = format!("resumed {}\n{stats}", u8::from(resumed));
+    let mut measured = Ok(());
+    if let Some(measure) = c.measure {
+        match measure.figures(dir) {
+            Ok(figures) => {
+                for f in figures {
+                    let _ = writeln!(text, "{} {:e}", f.name, f.value);
+                }
+            }
+            Err(e) => {
+                let _ = writeln!(text, "{MEASURE_ERROR} {e}");
+                measured = Err(e);
+            }
+        }
+    }
     // Written last and atomically: its presence means the member finished.
     if let Err(e) = crate::io::write_text_atomically(&dir.join(SUMMARY), &text) {
         return Status::Failed(format!("cannot write {}: {e}", dir.join(SUMMARY).display()));
     }
-    Status::Finished { resumed }
+    match measured {
+        Ok(()) => Status::Finished { resumed },
+        Err(e) => Status::Failed(format!("{} failed: {e}", c.measure.map_or("", |m| m.name()))),
+    }
 }
 
-/// Figures of a member's summary, by key.
-fn figure(dir: &Path, key: &str) -> String {
-    std::fs::read_to_string(dir.join(SUMMARY))
-        .ok()
-        .and_then(|t| {
-            t.lines().find_map(|l| {
-                l.strip_prefix(key)
-                    .and_then(|v| v.strip_prefix(' '))
-                    .map(str::to_string)
-            })
-        })
-        .unwrap_or_default()
+/// A member's summary: `KEY VALUE` lines, in order.
+pub fn summary(dir: &Path) -> Option<Vec<(String, String)>> {
+    let text = std::fs::read_to_string(dir.join(SUMMARY)).ok()?;
+    Some(
+        text.lines()
+            .filter_map(|l| l.split_once(' '))
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+    )
 }
 
-const FIGURES: [&str; 8] = [
+/// The cost figures of `--stats` that head the table's columns; accuracy
+/// figures follow.
+const FIGURES: [&str; 10] = [
     "wall_seconds",
     "cpu_seconds",
     "particles",
@@ -216,25 +239,39 @@ const FIGURES: [&str; 8] = [
     "peak_memory_bytes",
     "energy_error",
     "energy_clamps",
+    "h_max_clamps",
+    "min_time_step",
 ];
 
 fn write_table(out: &Path, outcome: &Outcome) -> Result<(), String> {
-    let mut csv = format!("member,status,resumed,overrides,{}\n", FIGURES.join(","));
-    for (m, s) in &outcome.members {
-        let dir = out.join(&m.name);
+    let summaries: Vec<Vec<(String, String)>> = outcome
+        .members
+        .iter()
+        .map(|(m, _)| summary(&out.join(&m.name)).unwrap_or_default())
+        .collect();
+    let mut columns: Vec<&str> = FIGURES.to_vec();
+    for (k, _) in summaries.iter().flatten() {
+        if k != "resumed" && k != MEASURE_ERROR && !columns.contains(&k.as_str()) {
+            columns.push(k);
+        }
+    }
+    let mut csv = format!("member,status,resumed,overrides,{}\n", columns.join(","));
+    for ((m, s), summary) in outcome.members.iter().zip(&summaries) {
+        let get = |key: &str| summary.iter().find(|(k, _)| k == key).map_or("", |(_, v)| v.as_str());
         let status = match s {
             Status::Failed(_) => "failed",
+            _ if !get(MEASURE_ERROR).is_empty() => "failed",
             _ => "done",
         };
         let _ = write!(
             csv,
             "{},{status},{},\"{}\"",
             m.name,
-            figure(&dir, "resumed"),
+            get("resumed"),
             m.overrides.join("; ").replace('"', "'")
         );
-        for f in FIGURES {
-            let _ = write!(csv, ",{}", figure(&dir, f));
+        for f in &columns {
+            let _ = write!(csv, ",{}", get(f));
         }
         csv.push('\n');
     }

@@ -1,32 +1,12 @@
 //! `ejecta analyze RUN_DIR`: impact diagnostics over a run's snapshots,
 //! written as CSV and a Markdown report into the run directory.
 
-use crate::analysis::impact::{self, Frame, PeakProfile, Scene};
+use crate::analysis::impact::{self, Frame, PeakProfile, Scene, DECAY_RANGE};
+use crate::analysis::measure::snapshot_paths;
 use crate::config::Config;
 use crate::io::{self, read_snapshot};
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
-
-/// Pierazzo et al. (2008): P_cc over d/a = 0–0.6 (5 km/s) or 0–1.2
-/// (20 km/s), see `Scene::contact_depth`; n over d/a = 4–10.
-const DECAY_RANGE: (f64, f64) = (4.0, 10.0);
-
-fn snapshots(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("snapshot_") && n.ends_with(".h5"))
-        })
-        .collect();
-    found.sort();
-    if found.len() < 2 {
-        return Err(format!("{} holds fewer than two snapshots", dir.display()));
-    }
-    Ok(found)
-}
+use std::path::Path;
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
     io::write_text_atomically(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
@@ -34,7 +14,7 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
 
 /// Writes the CSV files, figures and report into `dir`; returns the report.
 pub fn analyze(dir: &Path) -> Result<String, String> {
-    let paths = snapshots(dir)?;
+    let paths = snapshot_paths(dir)?;
     let read = |p: &Path| read_snapshot(p).map_err(|e| e.to_string());
     let first = read(&paths[0])?;
     let config = Config::from_ron(&first.resolved_config).map_err(|e| format!("{}: {e}", paths[0].display()))?;

@@ -125,6 +125,32 @@ enum Command {
         /// The campaign's directory (default: runs/<campaign name>/).
         #[arg(long, short)]
         output: Option<PathBuf>,
+        /// Run only the sweeps' `quick` levels.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Run the accuracy campaigns of a study plan (default:
+    /// workflows/study/) and write the speed-against-accuracy report:
+    /// speed-accuracy.md, error-against-cost plots and a CSV.
+    Study {
+        /// Run the campaigns' `quick` levels only (a few minutes on 2 cores).
+        #[arg(long)]
+        quick: bool,
+        /// The directory of campaign files.
+        #[arg(long, default_value = "workflows/study")]
+        plan: PathBuf,
+        /// Where the runs go (default: runs/study/ or runs/study-quick/).
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+        /// Where the report goes.
+        #[arg(long, default_value = "docs/results")]
+        report: PathBuf,
+        /// Runs at once.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Threads per run (default: the cores shared among the jobs).
+        #[arg(long)]
+        threads: Option<usize>,
     },
 }
 
@@ -212,11 +238,80 @@ fn dispatch(command: Command) -> u8 {
             jobs,
             threads,
             output,
-        } => campaign(&file, jobs, threads, output),
+            quick,
+        } => campaign(&file, jobs, threads, output, quick),
+        Command::Study {
+            quick,
+            plan,
+            output,
+            report,
+            jobs,
+            threads,
+        } => study(quick, plan, output, report, jobs, threads),
     }
 }
 
-fn campaign(file: &std::path::Path, jobs: usize, threads: Option<usize>, output: Option<PathBuf>) -> u8 {
+fn exe() -> Result<PathBuf, u8> {
+    std::env::current_exe().map_err(|e| {
+        eprintln!("error: cannot find the ejecta executable: {e}");
+        exit::RUN_FAILED
+    })
+}
+
+fn study(
+    quick: bool,
+    plan: PathBuf,
+    output: Option<PathBuf>,
+    report: PathBuf,
+    jobs: usize,
+    threads: Option<usize>,
+) -> u8 {
+    if jobs == 0 || threads == Some(0) {
+        eprintln!("error: --jobs and --threads must be at least 1");
+        return exit::USAGE;
+    }
+    let exe = match exe() {
+        Ok(e) => e,
+        Err(code) => return code,
+    };
+    let options = crate::study::Options {
+        out: output.unwrap_or_else(|| PathBuf::from("runs").join(if quick { "study-quick" } else { "study" })),
+        plan,
+        report,
+        jobs,
+        threads,
+        quick,
+        exe,
+    };
+    match crate::study::run(&options) {
+        Ok((study, path)) => {
+            let runs: usize = study.problems.iter().map(|p| p.rows.len()).sum();
+            let failed: usize = study
+                .problems
+                .iter()
+                .flat_map(|p| &p.rows)
+                .filter(|r| r.failed.is_some())
+                .count();
+            out(&format!(
+                "study: {} problems, {runs} runs, {failed} failed, {:.0} s; {}\n",
+                study.problems.len(),
+                study.wall_seconds,
+                path.display()
+            ));
+            if failed > 0 {
+                exit::RUN_FAILED
+            } else {
+                exit::SUCCESS
+            }
+        }
+        Err(report) => {
+            eprint!("{report}");
+            exit::INVALID_INPUT
+        }
+    }
+}
+
+fn campaign(file: &std::path::Path, jobs: usize, threads: Option<usize>, output: Option<PathBuf>, quick: bool) -> u8 {
     use crate::campaign::{runner, Campaign};
     if jobs == 0 || threads == Some(0) {
         eprintln!("error: --jobs and --threads must be at least 1");
@@ -229,18 +324,16 @@ fn campaign(file: &std::path::Path, jobs: usize, threads: Option<usize>, output:
             return exit::INVALID_INPUT;
         }
     };
-    let exe = match std::env::current_exe() {
+    let exe = match exe() {
         Ok(e) => e,
-        Err(e) => {
-            eprintln!("error: cannot find the ejecta executable: {e}");
-            return exit::RUN_FAILED;
-        }
+        Err(code) => return code,
     };
     let options = runner::Options {
         out: output.unwrap_or_else(|| PathBuf::from("runs").join(&c.name)),
         jobs,
         threads,
         exe,
+        quick,
     };
     match runner::run(&c, &options) {
         Ok(outcome) => {

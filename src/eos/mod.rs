@@ -9,6 +9,7 @@
 
 mod hugoniot;
 mod ideal_gas;
+mod isentrope;
 mod murnaghan;
 mod stiffened_gas;
 mod tillotson;
@@ -19,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 pub use hugoniot::{planar_hugoniot, HugoniotState};
 pub use ideal_gas::IdealGas;
+pub use isentrope::isentrope_energy;
 pub use murnaghan::Murnaghan;
 pub use stiffened_gas::StiffenedGas;
 pub use tillotson::{Tension, Tillotson};

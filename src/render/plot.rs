@@ -138,7 +138,7 @@ pub fn plot(series: &[Series], axes: &Axes, width: u32, height: u32) -> Result<C
                 }
                 prev = Some(p);
             } else {
-                c.fill_disc(p.0, p.1, 2.5, s.color);
+                c.fill_disc(p.0, p.1, 4.0, s.color);
             }
         }
         let lx = left + w - 8.0 - f64::from(c.text_width(s.label, 13.0)) - 20.0;

@@ -178,6 +178,7 @@ impl Store {
             ("MovedSinceSort", Value::F64(engine.moved_since_sort)),
             ("ClampedEnergies", Value::U64(sim.clamps.energy)),
             ("LowestClampedEnergy", Value::F64(sim.clamps.lowest_energy)),
+            ("ClampedSmoothingLengths", Value::U64(sim.clamps.h_max)),
             ("Dimension", Value::U64(D as u64)),
             ("Scheme", Value::Str(S::NAME.to_string())),
             ("Kernel", Value::Str(workflow.config.kernel.kind.name().to_string())),
@@ -367,6 +368,8 @@ pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, Engin
     let clamps = Clamps {
         energy: c.u64("ClampedEnergies")?,
         lowest_energy: c.f64("LowestClampedEnergy")?,
+        // A diagnostic counter; files written before it existed resume from 0.
+        h_max: c.u64("ClampedSmoothingLengths").unwrap_or(0),
     };
     Ok((state, engine, schedule, clamps))
 }

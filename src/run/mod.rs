@@ -66,6 +66,8 @@ pub struct RunSummary {
     /// Peak resident memory of the process, where the OS reports it.
     pub peak_memory_bytes: Option<u64>,
     pub energy_error: f64,
+    /// The shortest stable time step of this process's steps.
+    pub min_time_step: f64,
     pub timings: Timings,
     pub clamps: simulation::Clamps,
     pub output_dir: PathBuf,
@@ -374,9 +376,11 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         );
     }
     let mut progress = progress::Progress::new(end);
+    let mut min_time_step = f64::INFINITY;
     while !complete(&sim) {
         let step_start = Instant::now();
         let (mut dt, limiter) = sim.stable_dt();
+        min_time_step = min_time_step.min(dt);
         let dt0 = schedule.dt_initial;
         let collapse = dt < c.run.dt_min.unwrap_or(0.0) || dt < 1e-6 * dt0 || !dt.is_finite() && dt0.is_finite();
         if collapse {
@@ -460,7 +464,8 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         wall_seconds: wall.elapsed().as_secs_f64(),
         mean_neighbours: sim.mean_gather_neighbours(),
         peak_memory_bytes: peak_memory(),
-        energy_error: (energy1 - energy0) / energy0.abs().max(f64::MIN_POSITIVE),
+        energy_error: energy_error(energy0, energy1, &sim),
+        min_time_step,
         timings: sim.timings,
         clamps: sim.clamps,
         output_dir: dir.clone(),
@@ -468,6 +473,13 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         checkpoints_written: written,
         stopped: stopped.map(|r| r.to_string()),
     };
+    if summary.clamps.h_max > 0 {
+        tracing::warn!(
+            "held {} particle evaluations at h_max = {:e} m",
+            summary.clamps.h_max,
+            c.kernel.h_max.unwrap_or(f64::INFINITY)
+        );
+    }
     if summary.clamps.energy > 0 {
         tracing::warn!(
             "raised {} negative internal energies of condensed matter to 0 (lowest {:e} J/kg)",
@@ -535,7 +547,7 @@ fn restore<const D: usize, K: Kernel<D>, S: Scheme>(
 
 fn describe_initial(c: &Config, f: &Failure) -> String {
     format!(
-        "{} {} ({}) at particle index {} of workflow `{}`",
+        "{}: {} (value {:e}) at particle index {} of workflow `{}`",
         f.quantity, f.reason, f.value, f.index, c.name
     )
 }
@@ -565,6 +577,23 @@ fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) ->
         s.mass[i] * (0.5 * v2 + s.u[i] + pot)
     };
     crate::parallel::deterministic_sum(s.len(), per)
+}
+
+/// (E1 − E0)/|E0|; a scene that starts with no energy (cold gas at rest)
+/// has its final energy taken relative to Σ m (v²/2 + |u|) instead.
+fn energy_error<const D: usize, K: Kernel<D>, S: Scheme>(e0: f64, e1: f64, sim: &Simulation<D, K, S>) -> f64 {
+    if e0 != 0.0 {
+        return (e1 - e0) / e0.abs();
+    }
+    let s = &sim.state;
+    let scale = crate::parallel::deterministic_sum(s.len(), |i| {
+        s.mass[i] * (0.5 * s.vel[i].iter().map(|v| v * v).sum::<f64>() + s.u[i].abs())
+    });
+    if scale > 0.0 {
+        e1 / scale
+    } else {
+        0.0
+    }
 }
 
 /// User plus system CPU time of this process, all threads.
@@ -615,6 +644,8 @@ impl RunSummary {
             ),
             format!("energy_error {:.4e}", self.energy_error),
             format!("energy_clamps {}", self.clamps.energy),
+            format!("h_max_clamps {}", self.clamps.h_max),
+            format!("min_time_step {:.4e}", self.min_time_step),
         ];
         if let Some(cpu) = cpu_seconds() {
             lines.push(format!("cpu_seconds {cpu:.3}"));

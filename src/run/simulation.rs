@@ -224,6 +224,18 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
                 }
             }
         }
+        let h_max = self.settings.smoothing.h_max;
+        if h_max.is_finite() {
+            let held = s.h.iter().filter(|&&h| h >= h_max).count() as u64;
+            if held > 0 && self.clamps.h_max == 0 {
+                tracing::warn!(
+                    "{held} particles reached h_max = {h_max:e} m at step {}, t = {:e} s: they have fewer neighbours than the kernel asks for",
+                    self.step,
+                    self.time
+                );
+            }
+            self.clamps.h_max += held;
+        }
         let t = Instant::now();
         self.scheme.close(s, d, &self.eos);
         if !self.scheme.evolves_density() {
@@ -399,4 +411,7 @@ pub struct Clamps {
     pub energy: u64,
     /// The lowest such energy (J/kg).
     pub lowest_energy: f64,
+    /// Particle evaluations whose smoothing length was held at `h_max`
+    /// (each has fewer neighbours than the kernel asks for).
+    pub h_max: u64,
 }

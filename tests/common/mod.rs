@@ -71,21 +71,36 @@ pub fn snapshots(dir: &Path) -> usize {
         .count()
 }
 
-/// A 1D flyer-plate snapshot's shock: the front (the farthest target
-/// particle, body 1, above `threshold`, half the Hugoniot pressure) and the
-/// plateau pressures of the target particles between a quarter and three
-/// quarters of the way to it.
-pub fn shock_plateau(snap: &Snapshot, threshold: f64) -> (f64, Vec<f64>) {
-    let x = column(snap, "Coordinates", 0);
-    let p = f64s(snap, "Pressure");
-    let target: Vec<bool> = snap.u32_field("BodyID").unwrap().iter().map(|&b| b == 1).collect();
-    let front = (0..x.len())
-        .filter(|&i| target[i] && p[i] > threshold)
-        .map(|i| x[i])
-        .fold(f64::MIN, f64::max);
-    let plateau = (0..x.len())
-        .filter(|&i| target[i] && x[i] > 0.25 * front && x[i] < 0.75 * front)
-        .map(|i| p[i])
+/// `run` with `--stats`: also returns the run's `key value` figures.
+pub fn run_stats(
+    workflow: &str,
+    sets: &[&str],
+) -> (tempfile::TempDir, PathBuf, std::collections::HashMap<String, f64>) {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let out = dir.path().join("out");
+    let checkpoints = dir.path().join("checkpoints");
+    let mut args = vec![
+        "run",
+        "-q",
+        workflow,
+        "--stats",
+        "--output",
+        out.to_str().expect("utf-8"),
+        "--checkpoint-dir",
+        checkpoints.to_str().expect("utf-8"),
+    ];
+    for s in sets {
+        args.push("--set");
+        args.push(s);
+    }
+    let o = ejecta(&args);
+    assert_eq!(o.status.code(), Some(0), "ejecta {args:?} failed:\n{}", text(&o));
+    let stats = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .filter_map(|l| {
+            let (k, v) = l.split_once(' ')?;
+            Some((k.to_string(), v.parse().ok()?))
+        })
         .collect();
-    (front, plateau)
+    (dir, out, stats)
 }
