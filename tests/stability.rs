@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{column, ejecta, f64s, root, run_stats, snapshot, text};
+use common::{column, f64s, run_stats, snapshot, text};
 use ejecta::analysis::measure::shock_plateau;
 use ejecta::eos::{planar_hugoniot, Eos, Tension};
 use std::collections::HashMap;
@@ -25,7 +25,9 @@ fn scheme(s: &str) -> String {
 /// and what it measures.
 fn row(case: &str, s: &str, outcome: &str, stats: &HashMap<String, f64>, density: Option<(f64, &str)>) {
     let get = |k: &str| stats.get(k).copied().unwrap_or(f64::NAN);
-    let density = density.map_or("–".to_string(), |(e, what)| format!("{e:.2e} ({})", what.replace('|', "\\|")));
+    let density = density.map_or("–".to_string(), |(e, what)| {
+        format!("{e:.2e} ({})", what.replace('|', "\\|"))
+    });
     println!(
         "stability-row | {case} | {s} | {outcome} | {:.1e} | {density} | {:.2e} | {:.2} |",
         get("energy_error"),
@@ -36,22 +38,7 @@ fn row(case: &str, s: &str, outcome: &str, stats: &HashMap<String, f64>, density
 
 /// A run that must fail: its exit code and report.
 fn run_failing(workflow: &str, sets: &[&str]) -> (Option<i32>, String) {
-    let tmp = tempfile::tempdir().expect("temporary directory");
-    let file = root().join(workflow);
-    let (out, ck) = (tmp.path().join("out"), tmp.path().join("ck"));
-    let mut args = vec![
-        "run",
-        file.to_str().expect("utf-8"),
-        "--output",
-        out.to_str().expect("utf-8"),
-        "--checkpoint-dir",
-        ck.to_str().expect("utf-8"),
-    ];
-    for s in sets {
-        args.push("--set");
-        args.push(s);
-    }
-    let o = ejecta(&args);
+    let (_dir, _out, o) = common::launch(workflow, sets, &[]);
     let report = text(&o);
     assert!(!report.contains("panicked"), "{report}");
     (o.status.code(), report)
@@ -215,29 +202,14 @@ fn hot_gas_expands_into_vacuum() {
 #[test]
 fn particles_reaching_h_max_are_reported() {
     for s in SCHEMES {
-        let tmp = tempfile::tempdir().expect("temporary directory");
-        let file = root().join("tests/data/workflows/expansion_gas_2d.ej");
-        let (out, ck) = (tmp.path().join("out"), tmp.path().join("ck"));
-        let sets = [scheme(s), "simulation.kernel.h_max=0.02".to_string()];
-        let o = ejecta(&[
-            "run",
-            file.to_str().expect("utf-8"),
-            "--stats",
-            "--set",
-            &sets[0],
-            "--set",
-            &sets[1],
-            "--output",
-            out.to_str().expect("utf-8"),
-            "--checkpoint-dir",
-            ck.to_str().expect("utf-8"),
-        ]);
+        let (_dir, out, o) = common::launch(
+            "tests/data/workflows/expansion_gas_2d.ej",
+            &[&scheme(s), "simulation.kernel.h_max=0.02"],
+            &["--stats"],
+        );
         let report = text(&o);
         assert_eq!(o.status.code(), Some(0), "{report}");
-        let stats: HashMap<String, f64> = String::from_utf8_lossy(&o.stdout)
-            .lines()
-            .filter_map(|l| Some((l.split_once(' ')?.0.to_string(), l.split_once(' ')?.1.parse().ok()?)))
-            .collect();
+        let stats = common::stats(&o);
         let held = stats["h_max_clamps"];
         println!("h_max {s}: {held} particle evaluations held at h_max");
         // Initial h = 0.013; the square doubles its size by t = 0.3.

@@ -251,11 +251,27 @@ fn dispatch(command: Command) -> u8 {
     }
 }
 
-fn exe() -> Result<PathBuf, u8> {
+/// The checks shared by `campaign` and `study`; returns the executable
+/// their members run.
+fn matrix_setup(jobs: usize, threads: Option<usize>) -> Result<PathBuf, u8> {
+    if jobs == 0 || threads == Some(0) {
+        eprintln!("error: --jobs and --threads must be at least 1");
+        return Err(exit::USAGE);
+    }
     std::env::current_exe().map_err(|e| {
         eprintln!("error: cannot find the ejecta executable: {e}");
         exit::RUN_FAILED
     })
+}
+
+/// Prints a matrix's one-line result; exit 3 if any member failed.
+fn matrix_done(line: &str, failed: usize) -> u8 {
+    out(line);
+    if failed > 0 {
+        exit::RUN_FAILED
+    } else {
+        exit::SUCCESS
+    }
 }
 
 fn study(
@@ -266,11 +282,7 @@ fn study(
     jobs: usize,
     threads: Option<usize>,
 ) -> u8 {
-    if jobs == 0 || threads == Some(0) {
-        eprintln!("error: --jobs and --threads must be at least 1");
-        return exit::USAGE;
-    }
-    let exe = match exe() {
+    let exe = match matrix_setup(jobs, threads) {
         Ok(e) => e,
         Err(code) => return code,
     };
@@ -292,17 +304,13 @@ fn study(
                 .flat_map(|p| &p.rows)
                 .filter(|r| r.failed.is_some())
                 .count();
-            out(&format!(
+            let line = format!(
                 "study: {} problems, {runs} runs, {failed} failed, {:.0} s; {}\n",
                 study.problems.len(),
                 study.wall_seconds,
                 path.display()
-            ));
-            if failed > 0 {
-                exit::RUN_FAILED
-            } else {
-                exit::SUCCESS
-            }
+            );
+            matrix_done(&line, failed)
         }
         Err(report) => {
             eprint!("{report}");
@@ -313,20 +321,16 @@ fn study(
 
 fn campaign(file: &std::path::Path, jobs: usize, threads: Option<usize>, output: Option<PathBuf>, quick: bool) -> u8 {
     use crate::campaign::{runner, Campaign};
-    if jobs == 0 || threads == Some(0) {
-        eprintln!("error: --jobs and --threads must be at least 1");
-        return exit::USAGE;
-    }
+    let exe = match matrix_setup(jobs, threads) {
+        Ok(e) => e,
+        Err(code) => return code,
+    };
     let c = match Campaign::load(file) {
         Ok(c) => c,
         Err(report) => {
             eprint!("{report}");
             return exit::INVALID_INPUT;
         }
-    };
-    let exe = match exe() {
-        Ok(e) => e,
-        Err(code) => return code,
     };
     let options = runner::Options {
         out: output.unwrap_or_else(|| PathBuf::from("runs").join(&c.name)),
@@ -338,17 +342,13 @@ fn campaign(file: &std::path::Path, jobs: usize, threads: Option<usize>, output:
     match runner::run(&c, &options) {
         Ok(outcome) => {
             let failed = outcome.failed();
-            out(&format!(
+            let line = format!(
                 "campaign {}: {} members, {failed} failed; {}\n",
                 c.name,
                 outcome.members.len(),
                 options.out.join("campaign.csv").display()
-            ));
-            if failed > 0 {
-                exit::RUN_FAILED
-            } else {
-                exit::SUCCESS
-            }
+            );
+            matrix_done(&line, failed)
         }
         Err(report) => {
             eprint!("{report}");

@@ -61,7 +61,8 @@ impl ColorBy {
     }
 }
 
-/// Distinct colours for materials or bodies, by `MaterialID` or `BodyID`.
+/// Distinct colours for materials or bodies (by `MaterialID` or `BodyID`)
+/// and for the series of plots.
 const PALETTE: [Rgb; 8] = [
     [31, 119, 180],
     [255, 127, 14],

@@ -26,9 +26,9 @@ pub fn text(o: &Output) -> String {
     )
 }
 
-/// Runs `workflow` with overrides into a fresh directory and returns its
-/// snapshot directory `out` (checkpoints go to `checkpoints` beside it).
-pub fn run(workflow: &str, sets: &[&str], extra: &[&str]) -> (tempfile::TempDir, PathBuf) {
+/// Runs `workflow` with overrides into a fresh directory (snapshots in
+/// `out`, checkpoints in `checkpoints` beside it), whatever the outcome.
+pub fn launch(workflow: &str, sets: &[&str], extra: &[&str]) -> (tempfile::TempDir, PathBuf, Output) {
     let dir = tempfile::tempdir().expect("temporary directory");
     let out = dir.path().join("out");
     let checkpoints = dir.path().join("checkpoints");
@@ -47,7 +47,18 @@ pub fn run(workflow: &str, sets: &[&str], extra: &[&str]) -> (tempfile::TempDir,
     }
     args.extend_from_slice(extra);
     let o = ejecta(&args);
-    assert_eq!(o.status.code(), Some(0), "ejecta {args:?} failed:\n{}", text(&o));
+    (dir, out, o)
+}
+
+/// `launch` that must succeed; returns the snapshot directory.
+pub fn run(workflow: &str, sets: &[&str], extra: &[&str]) -> (tempfile::TempDir, PathBuf) {
+    let (dir, out, o) = launch(workflow, sets, extra);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "ejecta run {workflow} {sets:?} failed:\n{}",
+        text(&o)
+    );
     (dir, out)
 }
 
@@ -71,36 +82,29 @@ pub fn snapshots(dir: &Path) -> usize {
         .count()
 }
 
-/// `run` with `--stats`: also returns the run's `key value` figures.
-pub fn run_stats(
-    workflow: &str,
-    sets: &[&str],
-) -> (tempfile::TempDir, PathBuf, std::collections::HashMap<String, f64>) {
-    let dir = tempfile::tempdir().expect("temporary directory");
-    let out = dir.path().join("out");
-    let checkpoints = dir.path().join("checkpoints");
-    let mut args = vec![
-        "run",
-        "-q",
-        workflow,
-        "--stats",
-        "--output",
-        out.to_str().expect("utf-8"),
-        "--checkpoint-dir",
-        checkpoints.to_str().expect("utf-8"),
-    ];
-    for s in sets {
-        args.push("--set");
-        args.push(s);
-    }
-    let o = ejecta(&args);
-    assert_eq!(o.status.code(), Some(0), "ejecta {args:?} failed:\n{}", text(&o));
-    let stats = String::from_utf8_lossy(&o.stdout)
+/// The `key value` figures of `--stats` on a run's stdout.
+pub fn stats(o: &Output) -> std::collections::HashMap<String, f64> {
+    String::from_utf8_lossy(&o.stdout)
         .lines()
         .filter_map(|l| {
             let (k, v) = l.split_once(' ')?;
             Some((k.to_string(), v.parse().ok()?))
         })
-        .collect();
-    (dir, out, stats)
+        .collect()
+}
+
+/// `run` with `--stats`: also returns the run's figures.
+pub fn run_stats(
+    workflow: &str,
+    sets: &[&str],
+) -> (tempfile::TempDir, PathBuf, std::collections::HashMap<String, f64>) {
+    let (dir, out, o) = launch(workflow, sets, &["--stats"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "ejecta run {workflow} {sets:?} failed:\n{}",
+        text(&o)
+    );
+    let figures = stats(&o);
+    (dir, out, figures)
 }
