@@ -291,6 +291,13 @@ fn recommend(p: &Problem, front: &[bool]) -> Vec<String> {
             ));
         }
     }
+    if let Some(order) = median_order(p).filter(|o| *o < 0.25) {
+        lines.push(format!(
+            "The error hardly falls with resolution (median order p = {order:.2}): it is set by \
+             what resolution does not remove (see the error's definition), so the comparisons \
+             below rank systematic errors, and a cheap run is as good as a costly one."
+        ));
+    }
     let optimal = p.rows.iter().zip(front).filter(|(_, f)| **f).count();
     lines.push(format!("{optimal} of {} runs are Pareto-optimal.", p.rows.len()));
     // Scheme against scheme: the better one's cost to reach the other's best.
@@ -337,14 +344,13 @@ fn recommend(p: &Problem, front: &[bool]) -> Vec<String> {
     lines
 }
 
-/// The convergence order over the resolution axis, per combination of
-/// the other axes.
-fn convergence(md: &mut String, p: &Problem) {
-    let Some(axis) = p.campaign.axes.iter().position(|a| a.key == RESOLUTION_AXIS) else {
-        return;
-    };
-    // (the other axes' levels, (resolution, error) points)
-    type Group<'a> = (Vec<&'a str>, Vec<(f64, f64)>);
+/// The other axes' levels, and the (resolution, error) points of the runs
+/// that share them.
+type Group<'a> = (Vec<&'a str>, Vec<(f64, f64)>);
+
+/// The runs grouped by their levels on every axis but the resolution.
+fn groups(p: &Problem) -> Option<(usize, Vec<Group<'_>>)> {
+    let axis = p.campaign.axes.iter().position(|a| a.key == RESOLUTION_AXIS)?;
     let mut groups: Vec<Group> = Vec::new();
     for r in &p.rows {
         let others: Vec<&str> = (0..r.levels.len())
@@ -357,6 +363,26 @@ fn convergence(md: &mut String, p: &Problem) {
             None => groups.push((others, vec![point])),
         }
     }
+    Some((axis, groups))
+}
+
+/// The median convergence order over the groups, if any has one.
+fn median_order(p: &Problem) -> Option<f64> {
+    let (_, groups) = groups(p)?;
+    let mut orders: Vec<f64> = groups.iter().filter_map(|(_, pts)| convergence_order(pts)).collect();
+    if orders.is_empty() {
+        return None;
+    }
+    orders.sort_by(f64::total_cmp);
+    Some(orders[orders.len() / 2])
+}
+
+/// The convergence order over the resolution axis, per combination of
+/// the other axes.
+fn convergence(md: &mut String, p: &Problem) {
+    let Some((axis, groups)) = groups(p) else {
+        return;
+    };
     let names: Vec<&str> = (0..p.campaign.axes.len())
         .filter(|&k| k != axis)
         .map(|k| short(&p.campaign.axes[k].key))
