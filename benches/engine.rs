@@ -1,12 +1,15 @@
 //! Micro-benchmarks of the engine's parts on the benchmark workflow's
 //! initial state (workflows/bench/shocktube_3d.ej, 24 576 particles):
-//! tree build, neighbour search, the density pass and the force pass; and
-//! parsing plus validating the largest shipped workflow.
+//! tree build, neighbour search, the density pass and the force pass;
+//! parsing plus validating the largest shipped workflow; and the domain
+//! decomposition's halo selection, with the halo sizes it finds (printed
+//! for docs/parallel.md's scaling model).
 //! `cargo bench`; scripts/bench.sh measures whole runs.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use ejecta::eos::Eos;
 use ejecta::kernel::{CubicSpline, Kernel};
+use ejecta::parallel::decomposition;
 use ejecta::sph::density::{self, Smoothing};
 use ejecta::sph::geometry::Geometry;
 use ejecta::sph::particles::{Derived, State};
@@ -96,9 +99,67 @@ fn engine(c: &mut Criterion) {
     });
 }
 
+/// Halo over own particles, mean and largest over the parts, for an SFC
+/// decomposition of `pos` into `parts`.
+fn halo_ratio(space: &Space<3>, tree: &Tree<3>, pos: &[[f64; 3]], radius: &[f64], parts: usize) -> (f64, f64) {
+    let ranges = decomposition::balance(&vec![1.0; pos.len()], parts);
+    let ratios: Vec<f64> = ranges
+        .iter()
+        .map(|r| {
+            let (lo, hi) = decomposition::bounding_box(&pos[r.clone()]);
+            let rmax = radius[r.clone()].iter().copied().fold(0.0, f64::max);
+            let halo = tree
+                .within_reach(space, &lo, &hi, rmax, pos, radius)
+                .iter()
+                .filter(|&&j| !r.contains(&(j as usize)))
+                .count();
+            halo as f64 / r.len() as f64
+        })
+        .collect();
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    (mean, ratios.iter().copied().fold(0.0, f64::max))
+}
+
+fn decomposition(c: &mut Criterion) {
+    let (s, d, space, _eos, _smoothing) = setup();
+    let mut tree = Tree::build(&s.pos);
+    tree.refresh(&s.pos, &d.search_radius);
+    // A periodic unit cube of n³ particles with the same neighbour number,
+    // for the surface-to-volume scaling of compact parts.
+    let n = 40usize;
+    let dx = 1.0 / n as f64;
+    let cube: Vec<[f64; 3]> = (0..n * n * n)
+        .map(|k| [(k % n) as f64, (k / n % n) as f64, (k / (n * n)) as f64].map(|c| (c + 0.5) * dx))
+        .collect();
+    let ids: Vec<u64> = (0..cube.len() as u64).collect();
+    let cube: Vec<[f64; 3]> = morton_order(&cube, &ids).iter().map(|&i| cube[i as usize]).collect();
+    // 113 neighbours of the cubic spline (γ = 2): H = 2 h = (3·113/4π)^(1/3) Δx.
+    let radius = vec![1.06 * (3.0 * 113.0 / (4.0 * std::f64::consts::PI)).cbrt() * dx; cube.len()];
+    let unit = Space {
+        min: [0.0; 3],
+        period: [1.0; 3],
+        mirror: [None; 3],
+    };
+    let mut cube_tree = Tree::build(&cube);
+    cube_tree.refresh(&cube, &radius);
+    for parts in [2, 4, 8, 16, 32, 64] {
+        let (mean, max) = halo_ratio(&space, &tree, &s.pos, &d.search_radius, parts);
+        let (cmean, cmax) = halo_ratio(&unit, &cube_tree, &cube, &radius, parts);
+        eprintln!(
+            "halo/own, {parts} parts: shock tube {:.0} per part: mean {mean:.3}, max {max:.3}; \
+             unit cube {:.0} per part: mean {cmean:.3}, max {cmax:.3}",
+            s.pos.len() as f64 / parts as f64,
+            cube.len() as f64 / parts as f64
+        );
+    }
+    c.bench_function("halo selection, 8 parts (24576 particles)", |b| {
+        b.iter(|| halo_ratio(&space, &tree, &s.pos, &d.search_radius, 8))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(10);
-    targets = workflow, engine
+    targets = workflow, engine, decomposition
 }
 criterion_main!(benches);

@@ -1,22 +1,27 @@
 //! Parallel building blocks whose results do not depend on the number of
-//! threads, and what an MPI launcher says about the job.
+//! threads (or, for the decomposition, of ranks), and what an MPI launcher
+//! says about the job.
 
+pub mod decomposition;
+pub mod exact_sum;
 pub mod launcher;
 
 use rayon::prelude::*;
 
-/// Elements per chunk of a deterministic sum.
-const CHUNK: usize = 4096;
-
-/// Σ_{i<n} f(i), summed in fixed chunks whose partial sums are added in
-/// order: the same bits for any thread count.
+/// Σ_{i<n} f(i), exactly, rounded once ([`exact_sum`]): the same bits for
+/// any thread count, any order, and any split of the terms among ranks.
 pub fn deterministic_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
-    let chunks = n.div_ceil(CHUNK);
-    let partial: Vec<f64> = (0..chunks)
+    (0..n)
         .into_par_iter()
-        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum())
-        .collect();
-    partial.iter().sum()
+        .fold(exact_sum::ExactSum::default, |mut s, i| {
+            s.add(f(i));
+            s
+        })
+        .reduce(exact_sum::ExactSum::default, |mut a, b| {
+            a.merge(&b);
+            a
+        })
+        .value()
 }
 
 #[cfg(test)]
@@ -43,7 +48,10 @@ mod tests {
             .install(|| deterministic_sum(100_003, f));
         assert_eq!(one.to_bits(), two.to_bits());
         assert_eq!(one.to_bits(), five.to_bits());
-        let exact: f64 = (0..100_003).map(f).sum();
-        assert!((one - exact).abs() < 1e-9 * exact.abs());
+        let naive: f64 = (0..100_003).map(f).sum();
+        assert!((one - naive).abs() < 1e-9 * naive.abs());
+        // Any order gives the same bits.
+        let reversed = deterministic_sum(100_003, |i| f(100_002 - i));
+        assert_eq!(one.to_bits(), reversed.to_bits());
     }
 }

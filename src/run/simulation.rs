@@ -169,7 +169,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
 
     fn sort_if_needed(&mut self) {
         let n = self.state.len();
-        let mean_support = self.state.h.iter().map(|&h| K::support(h)).sum::<f64>() / n.max(1) as f64;
+        let h = &self.state.h;
+        let mean_support = crate::parallel::deterministic_sum(n, |i| K::support(h[i])) / n.max(1) as f64;
         if self.moved_since_sort < RESORT_FRACTION * mean_support {
             return;
         }

@@ -393,6 +393,45 @@ impl<const D: usize> Tree<D> {
         out
     }
 
+    /// The particles j within reach of the box `lo..hi` or any of its
+    /// mirror images: dist(x_j, box) < max(R_j, `rmax`), by minimum image
+    /// on periodic axes (`radius` = R, as given to the last `refresh`).
+    /// They are what a process whose particles fill the box, with search
+    /// radii up to `rmax`, needs of this tree's particles to build its
+    /// neighbour lists. Ascending indices.
+    pub fn within_reach(
+        &self,
+        space: &Space<D>,
+        lo: &[f64; D],
+        hi: &[f64; D],
+        rmax: f64,
+        pos: &[[f64; D]],
+        radius: &[f64],
+    ) -> Vec<u32> {
+        let mut found = Vec::new();
+        let mut out = Vec::new();
+        for image in std::iter::once(0).chain(space.images()) {
+            let (blo, bhi) = reflect_box(space, lo, hi, image);
+            found.clear();
+            self.candidate_leaves(space, &blo, &bhi, rmax, &mut found);
+            for (leaf, _) in &found {
+                let leaf = &self.nodes[*leaf as usize];
+                for j in leaf.start as usize..leaf.end as usize {
+                    let d2: f64 = (0..D)
+                        .map(|a| space.gap(a, blo[a], bhi[a], pos[j][a], pos[j][a]).powi(2))
+                        .sum();
+                    let reach = rmax.max(radius[j]);
+                    if d2 < reach * reach {
+                        out.push(j as u32);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
     /// Whether one periodic image per pair of leaves is exact: when leaves
     /// and search radii are small against the period, the minimum image of
     /// every pair within reach is the image that brings the two leaf boxes
