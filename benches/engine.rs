@@ -26,6 +26,7 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
     let mut s = ejecta::ic::generate::<3>(c).expect("initial conditions");
     let order = morton_order(&s.pos, &s.id);
     s.permute(&order);
+    let n = s.len();
     let space = Space {
         min: [0.0; 3],
         period: [1.0, 0.125, 0.125],
@@ -52,7 +53,7 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
         tree.refresh(&s.pos, &d.search_radius);
         let nb = tree.neighbours(&space, &s.pos, &d.search_radius);
         Ssph::default().weights(&s, &mut d, &eos);
-        density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false)
+        density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false, 0..n)
             .expect("no failure")
             .expect("no overflow");
     }
@@ -69,6 +70,7 @@ fn workflow(c: &mut Criterion) {
 
 fn engine(c: &mut Criterion) {
     let (mut s, mut d, space, eos, smoothing) = setup();
+    let n = s.len();
     c.bench_function("tree build (24576 particles)", |b| b.iter(|| Tree::build(&s.pos)));
     let mut tree = Tree::build(&s.pos);
     tree.refresh(&s.pos, &d.search_radius);
@@ -82,7 +84,7 @@ fn engine(c: &mut Criterion) {
     c.bench_function("density pass", |b| {
         b.iter(|| {
             s.h.copy_from_slice(&h0);
-            density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false)
+            density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false, 0..n)
                 .expect("no failure")
                 .expect("no overflow")
         })
@@ -95,7 +97,7 @@ fn engine(c: &mut Criterion) {
     };
     d.av_limiter.fill(1.0);
     c.bench_function("force pass", |b| {
-        b.iter(|| force::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, av, false))
+        b.iter(|| force::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, av, false, 0..n))
     });
 }
 

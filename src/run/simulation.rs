@@ -204,7 +204,15 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             let t2 = Instant::now();
             self.timings.neighbours += (t2 - t1).as_secs_f64();
             let axisymmetric = self.settings.geometry.is_axisymmetric();
-            let outcome = density::pass::<D, K>(&self.space, &nb, s, d, self.settings.smoothing, axisymmetric)?;
+            let outcome = density::pass::<D, K>(
+                &self.space,
+                &nb,
+                s,
+                d,
+                self.settings.smoothing,
+                axisymmetric,
+                0..s.len(),
+            )?;
             self.timings.density += t2.elapsed().as_secs_f64();
             match outcome {
                 Ok(()) => break,
@@ -246,7 +254,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         (&mut d.av_limiter, &d.div_v, &d.curl_v, &d.sound_speed, &s.h)
             .into_par_iter()
             .for_each(|(l, div, curl, c, h)| *l = av.limiter(*div, *curl, *c, *h));
-        force::pass::<D, K>(&self.space, &nb, s, d, av, self.scheme.evolves_density());
+        let n = s.len();
+        force::pass::<D, K>(&self.space, &nb, s, d, av, self.scheme.evolves_density(), 0..n);
         // Lists are rebuilt at every evaluation: free them now, so they are
         // not held through the kick, the drift and snapshot writing.
         drop(nb);

@@ -38,9 +38,11 @@ const TOLERANCE: f64 = 1e-6;
 #[derive(Debug)]
 pub struct Overflow(pub Vec<usize>);
 
-/// Runs the pass. On return `s.h`, `d.rho_sum`, `d.weight_sum`, `d.grad_h`,
-/// `d.div_v` and `d.curl_v` hold the new values, unless some particles
-/// overflowed.
+/// Runs the pass for the particles in `active` (all of them in a run on
+/// one process; a part's own particles when its halo surrounds them, see
+/// `parallel::decomposition`). On return their `s.h`, `d.rho_sum`,
+/// `d.weight_sum`, `d.grad_h`, `d.div_v` and `d.curl_v` hold the new
+/// values, unless some particles overflowed; the others are untouched.
 ///
 /// In axisymmetric runs r̃ depends on h, so the grad-h coefficient is
 /// c_i = (h_i/(D ρ̄_i)) (∂w̄_i/∂h_i − w̄_i ∂ln r̃_i/∂h_i) / Ω_i, and the
@@ -53,6 +55,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     d: &mut Derived<D>,
     set: Smoothing,
     axisymmetric: bool,
+    active: std::ops::Range<usize>,
 ) -> Result<Result<(), Overflow>, Failure> {
     let (pos, mass) = (&s.pos, &s.mass);
     let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
@@ -75,6 +78,9 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         .map_init(
             Local::<D>::default,
             |local, (i, (h_out, rho_out, sum_out, c_out, div_out, curl_out, count_out))| {
+                if !active.contains(&i) {
+                    return None;
+                }
                 local.gather(space, pos, i, nb.of(i), radius[i]);
                 let mut set = set;
                 if axisymmetric {

@@ -10,7 +10,9 @@ use crate::tree::space::dot;
 use crate::tree::{entry, Neighbours, Space};
 use rayon::prelude::*;
 
-/// Writes `s.acc`, `s.du` and `d.v_signal` (and `s.drho` where density is evolved).
+/// Writes `s.acc`, `s.du` and `d.v_signal` (and `s.drho` where density is
+/// evolved) of the particles in `active`, reading their neighbours
+/// wherever they are.
 pub fn pass<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     nb: &Neighbours,
@@ -18,6 +20,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     d: &mut Derived<D>,
     av: Viscosity,
     evolve_density: bool,
+    active: std::ops::Range<usize>,
 ) {
     let factors: Vec<Factors> = s.h.par_iter().map(|&h| K::factors(h)).collect();
     let inputs = Inputs {
@@ -38,6 +41,9 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         .into_par_iter()
         .enumerate()
         .for_each(|(i, (acc, du, vsig))| {
+            if !active.contains(&i) {
+                return;
+            }
             (*acc, *du, *vsig) = pair_sums::<D, K>(space, i, nb.of(i), &inputs, av);
             if hoop[i] != 0.0 {
                 // Axisymmetric hoop term (`sph::geometry`): P ΔV / m =
@@ -50,7 +56,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         });
     if evolve_density {
         // Continuity: dρ/dt = −ρ ∇·v.
-        (&mut s.drho, &d.rho, &d.div_v)
+        (&mut s.drho[active.clone()], &d.rho[active.clone()], &d.div_v[active])
             .into_par_iter()
             .for_each(|(dr, rho, div)| *dr = -rho * div);
     }
