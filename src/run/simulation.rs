@@ -238,7 +238,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             let held = s.h.iter().filter(|&&h| h >= h_max).count() as u64;
             if held > 0 && self.clamps.h_max == 0 {
                 tracing::warn!(
-                    "{held} particles reached h_max = {h_max:e} m at step {}, t = {:e} s: they have fewer neighbours than the kernel asks for",
+                    "{held} particles reached h_max = {h_max:e} m at step {}, t = {:.4e} s: they have fewer neighbours than the kernel asks for",
                     self.step,
                     self.time
                 );
