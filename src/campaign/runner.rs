@@ -230,11 +230,12 @@ pub fn summary(dir: &Path) -> Option<Vec<(String, String)>> {
 
 /// The cost figures of `--stats` that head the table's columns; accuracy
 /// figures follow.
-const FIGURES: [&str; 10] = [
+const FIGURES: [&str; 11] = [
     "wall_seconds",
     "cpu_seconds",
     "particles",
     "steps",
+    "particle_steps",
     "particle_steps_per_second",
     "peak_memory_bytes",
     "energy_error",

@@ -624,6 +624,7 @@ impl RunSummary {
         let mut lines = vec![
             format!("particles {}", self.particles),
             format!("steps {}", self.steps),
+            format!("particle_steps {}", self.particles as u64 * self.steps),
             format!("wall_seconds {:.4}", self.wall_seconds),
             format!("particle_steps_per_second {rate:.1}"),
             format!("mean_neighbours {:.2}", self.mean_neighbours),
