@@ -108,7 +108,7 @@ fn halo_ratio(space: &Space<3>, tree: &Tree<3>, pos: &[[f64; 3]], radius: &[f64]
     let ratios: Vec<f64> = ranges
         .iter()
         .map(|r| {
-            let (lo, hi) = decomposition::bounding_box(&pos[r.clone()]);
+            let (lo, hi) = ejecta::tree::bounding_box(&pos[r.clone()]);
             let rmax = radius[r.clone()].iter().copied().fold(0.0, f64::max);
             let halo = tree
                 .within_reach(space, &lo, &hi, rmax, pos, radius)

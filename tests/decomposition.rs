@@ -10,13 +10,13 @@
 
 use ejecta::eos::Eos;
 use ejecta::kernel::{Kernel, WendlandC2};
-use ejecta::parallel::decomposition::{balance, bounding_box};
+use ejecta::parallel::decomposition::balance;
 use ejecta::sph::density::{self, Smoothing};
 use ejecta::sph::geometry::Geometry;
 use ejecta::sph::particles::{Derived, State};
 use ejecta::sph::viscosity::Viscosity;
 use ejecta::sph::{force, Disph, Scheme, Ssph};
-use ejecta::tree::{morton_order, Space, Tree};
+use ejecta::tree::{bounding_box, morton_order, Space, Tree};
 use std::path::Path;
 
 type K = WendlandC2;

@@ -12,7 +12,7 @@ mod common;
 
 use common::{column, f64s, run_stats, snapshot, text};
 use ejecta::analysis::measure::shock_plateau;
-use ejecta::eos::{planar_hugoniot, Eos, Tension};
+use ejecta::eos::{planar_hugoniot, Eos};
 use std::collections::HashMap;
 
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
@@ -305,11 +305,7 @@ fn noh_3d_post_shock_density() {
 /// pressure follows the Tillotson Hugoniot, into its expanded branch.
 #[test]
 fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
-    let al = Eos::Tillotson(
-        ejecta::materials::preset("aluminium")
-            .expect("in the library")
-            .tillotson(Tension::Allow, 0.0),
-    );
+    let al = Eos::Tillotson(common::aluminium());
     for (speed, end) in [(500.0, "0.6 us"), (20e3, "0.15 us"), (50e3, "0.06 us")] {
         let h = planar_hugoniot(&al, 2700.0, 0.5 * speed).expect("the Hugoniot exists");
         for s in SCHEMES {
@@ -322,17 +318,11 @@ fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
             let n = common::snapshots(&dir);
             let snap = snapshot(&dir, n as u32 - 1);
             positive(&snap, s);
-            let (_front, plateau) = shock_plateau(&snap, 1, 0.5 * h.pressure).expect("a plateau");
+            let (front, plateau) = shock_plateau(&snap, 1, 0.5 * h.pressure).expect("a plateau");
             let mean = plateau.iter().sum::<f64>() / plateau.len().max(1) as f64;
             let err = mean / h.pressure - 1.0;
-            // The plateau's density against the Hugoniot's.
+            // The plateau's density against the Hugoniot's, over the same particles.
             let (x, rho) = (column(&snap, "Coordinates", 0), f64s(&snap, "Density"));
-            let front = x
-                .iter()
-                .zip(f64s(&snap, "Pressure"))
-                .filter(|(_, p)| **p > 0.5 * h.pressure)
-                .map(|(x, _)| *x)
-                .fold(f64::MIN, f64::max);
             let body = snap.u32_field("BodyID").expect("BodyID");
             let shocked: Vec<f64> = (0..x.len())
                 .filter(|&i| body[i] == 1 && x[i] > 0.25 * front && x[i] < 0.75 * front)
@@ -373,9 +363,7 @@ fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
 /// tensile instability); DISPH's spread more evenly.
 #[test]
 fn aluminium_block_released_from_compression() {
-    let al = ejecta::materials::preset("aluminium")
-        .expect("in the library")
-        .tillotson(Tension::Allow, 0.0);
+    let al = common::aluminium();
     let u = ejecta::eos::isentrope_energy(&al, 2700.0, 0.0, 3000.0, 400).expect("the isentrope");
     let energy = format!("body.block.internal_energy={u} J/kg");
     for s in SCHEMES {

@@ -9,7 +9,7 @@ use common::{column, f64s, run, snapshot};
 use ejecta::analysis;
 use ejecta::analysis::measure::shock_plateau;
 use ejecta::analysis::measure::Measure;
-use ejecta::eos::{planar_hugoniot, Eos, Tension};
+use ejecta::eos::{planar_hugoniot, Eos};
 
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
 
@@ -216,11 +216,7 @@ fn square_2d_disph_keeps_pressure_uniform_and_the_square_square() {
 
 #[test]
 fn hugoniot_al_1d_plateau_and_shock_speed() {
-    let al = Eos::Tillotson(
-        ejecta::materials::preset("aluminium")
-            .expect("in the library")
-            .tillotson(Tension::Allow, 0.0),
-    );
+    let al = Eos::Tillotson(common::aluminium());
     let h = planar_hugoniot(&al, 2700.0, 2500.0).expect("the Hugoniot exists");
     assert!((h.pressure / 59.9e9 - 1.0).abs() < 0.005);
     for s in SCHEMES {

@@ -375,16 +375,19 @@ fn sweep(e: &Entry, key: String, text: &str, diags: &mut Diagnostics) -> Option<
 mod tests {
     use super::*;
 
+    /// Loads `text` as the campaign file `name` in a fresh directory.
+    fn load(name: &str, text: &str) -> (tempfile::TempDir, Result<Campaign, String>) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let c = Campaign::load(&path);
+        (dir, c)
+    }
+
     #[test]
     fn a_campaign_expands_into_its_matrix() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("c.ej");
-        std::fs::write(
-            &path,
-            "campaign \"c\" {\n  workflow \"w.ej\"\n  set \"run.end_time=0.1\"\n  sweep \"simulation.scheme\" { values [ssph, disph] }\n  sweep \"body.gas.lattice.spacing\" { values [0.01, 5 mm, 2 mm] }\n}\n",
-        )
-        .unwrap();
-        let c = Campaign::load(&path).unwrap();
+        let (dir, c) = load("c.ej", "campaign \"c\" {\n  workflow \"w.ej\"\n  set \"run.end_time=0.1\"\n  sweep \"simulation.scheme\" { values [ssph, disph] }\n  sweep \"body.gas.lattice.spacing\" { values [0.01, 5 mm, 2 mm] }\n}\n");
+        let c = c.unwrap();
         assert_eq!(c.workflow, dir.path().join("w.ej"));
         let m = c.members(false);
         assert_eq!(m.len(), 6);
@@ -402,27 +405,18 @@ mod tests {
 
     #[test]
     fn campaign_errors_have_locations() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("bad.ej");
-        std::fs::write(
-            &path,
+        let (_dir, e) = load(
+            "bad.ej",
             "campaign \"c\" {\n  workflow \"w.ej\"\n  swep \"a\" { values [1] }\n}\n",
-        )
-        .unwrap();
-        let e = Campaign::load(&path).unwrap_err();
+        );
+        let e = e.unwrap_err();
         assert!(e.contains("bad.ej:3:3") && e.contains("did you mean `sweep`?"), "{e}");
     }
 
     #[test]
     fn levels_set_several_keys_and_quick_picks_a_subset() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("c.ejc");
-        std::fs::write(
-            &path,
-            "campaign \"c\" {\n  workflow \"w.ej\"\n  measure sod_1d\n  sweep \"simulation.scheme\" { values [ssph, disph] quick [disph] }\n  sweep \"resolution\" {\n    level 200 { set \"body.a.lattice.spacing=1/200\" set \"body.b.lattice.spacing=1/25\" }\n    level 400 { set \"body.a.lattice.spacing=1/400\" set \"body.b.lattice.spacing=1/50\" }\n    quick [400]\n  }\n}\n",
-        )
-        .unwrap();
-        let c = Campaign::load(&path).unwrap();
+        let (_dir, c) = load("c.ejc", "campaign \"c\" {\n  workflow \"w.ej\"\n  measure sod_1d\n  sweep \"simulation.scheme\" { values [ssph, disph] quick [disph] }\n  sweep \"resolution\" {\n    level 200 { set \"body.a.lattice.spacing=1/200\" set \"body.b.lattice.spacing=1/25\" }\n    level 400 { set \"body.a.lattice.spacing=1/400\" set \"body.b.lattice.spacing=1/50\" }\n    quick [400]\n  }\n}\n");
+        let c = c.unwrap();
         assert_eq!(c.measure, Some(Measure::Sod1d));
         let full = c.members(false);
         assert_eq!(full.len(), 4);
@@ -443,14 +437,8 @@ mod tests {
 
     #[test]
     fn bad_levels_and_quick_lists_are_located() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("bad.ejc");
-        std::fs::write(
-            &path,
-            "campaign \"c\" {\n  workflow \"w.ej\"\n  measure sodd\n  sweep \"r\" {\n    level 1 { sett \"a=1\" }\n    quick [2]\n  }\n}\n",
-        )
-        .unwrap();
-        let e = Campaign::load(&path).unwrap_err();
+        let (_dir, e) = load("bad.ejc", "campaign \"c\" {\n  workflow \"w.ej\"\n  measure sodd\n  sweep \"r\" {\n    level 1 { sett \"a=1\" }\n    quick [2]\n  }\n}\n");
+        let e = e.unwrap_err();
         for want in [
             "bad.ejc:3:3: error: `measure` takes one of the known problems",
             "bad.ejc:5:15: error: unknown level key `sett`",

@@ -44,23 +44,10 @@ pub fn imbalance(cost: &[f64], ranges: &[Range<usize>]) -> f64 {
     loads.iter().copied().fold(0.0, f64::max) / mean.max(f64::MIN_POSITIVE) - 1.0
 }
 
-/// The bounding box of a set of positions.
-pub fn bounding_box<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], [f64; D]) {
-    let mut lo = [f64::INFINITY; D];
-    let mut hi = [f64::NEG_INFINITY; D];
-    for x in pos {
-        for a in 0..D {
-            lo[a] = lo[a].min(x[a]);
-            hi[a] = hi[a].max(x[a]);
-        }
-    }
-    (lo, hi)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tree::{entry, morton_order, Space, Tree};
+    use crate::tree::{bounding_box, entry, morton_order, Space, Tree};
 
     #[test]
     fn cuts_balance_the_cost_and_leave_no_part_empty() {

@@ -135,9 +135,10 @@ fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
     // Mirror planes of the run: a section through a symmetry plane, and the
     // mirrored half drawn beside the simulated one (the axis of an
     // axisymmetric run included).
+    let config = crate::config::Config::from_ron(&s.resolved_config).ok();
     let mirror = |axis: usize| {
-        crate::config::Config::from_ron(&s.resolved_config)
-            .ok()
+        config
+            .as_ref()
             .filter(|c| axis < c.dimensions)
             .and_then(|c| c.domain.mirror_plane(axis))
     };

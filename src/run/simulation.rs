@@ -308,7 +308,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.timings.integration += t.elapsed().as_secs_f64();
         self.time += dt;
         self.step += 1;
-        check_state(&mut self.state, &self.eos, &mut self.clamps)
+        check_state(&mut self.state, &self.energy_scale, &mut self.clamps)
     }
 }
 
@@ -365,7 +365,7 @@ fn check_finite<const D: usize>(s: &State<D>, d: &Derived<D>) -> Result<(), Fail
 /// condensed matter may dip below u = 0 under tension; such energies are
 /// raised to 0 and counted (the count is reported), unless they fall below
 /// −1 % of c0², which is a failure like any negative energy in a gas.
-fn check_state<const D: usize>(s: &mut State<D>, eos: &[Eos], clamps: &mut Clamps) -> Result<(), Failure> {
+fn check_state<const D: usize>(s: &mut State<D>, energy_scale: &[f64], clamps: &mut Clamps) -> Result<(), Failure> {
     if let Some(i) = first_bad(&s.pos, |x| x.iter().any(|v| !v.is_finite())) {
         return Err(Failure {
             index: i,
@@ -385,10 +385,7 @@ fn check_state<const D: usize>(s: &mut State<D>, eos: &[Eos], clamps: &mut Clamp
     let material = &s.material;
     if let Some(i) = (0..s.len()).into_par_iter().position_first(|i| {
         let u = s.u[i];
-        let floor = eos[material[i] as usize]
-            .cold_energy_scale()
-            .map_or(0.0, |c2| -COLD_ENERGY_FRACTION * c2);
-        !(u.is_finite() && u >= floor)
+        !(u.is_finite() && u >= -energy_scale[material[i] as usize])
     }) {
         return Err(Failure {
             index: i,

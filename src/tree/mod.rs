@@ -77,8 +77,8 @@ impl Neighbours {
     }
 }
 
-/// Origin and inverse cell size of the Morton grid over the bounding box.
-fn key_frame<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], f64) {
+/// The bounding box of a set of positions.
+pub fn bounding_box<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], [f64; D]) {
     let mut lo = [f64::INFINITY; D];
     let mut hi = [f64::NEG_INFINITY; D];
     for x in pos {
@@ -87,6 +87,12 @@ fn key_frame<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], f64) {
             hi[a] = hi[a].max(x[a]);
         }
     }
+    (lo, hi)
+}
+
+/// Origin and inverse cell size of the Morton grid over the bounding box.
+fn key_frame<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], f64) {
+    let (lo, hi) = bounding_box(pos);
     let extent = (0..D).map(|a| hi[a] - lo[a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     let cells = (1u64 << morton::bits_per_axis(D)) as f64;
     (lo, cells / (extent * (1.0 + 1e-12)))

@@ -108,3 +108,11 @@ pub fn run_stats(
     let figures = stats(&o);
     (dir, out, figures)
 }
+
+/// The library's aluminium with negative pressures kept: the Tillotson set
+/// the Hugoniot references are computed with.
+pub fn aluminium() -> ejecta::eos::Tillotson {
+    ejecta::materials::preset("aluminium")
+        .expect("in the library")
+        .tillotson(ejecta::eos::Tension::Allow, 0.0)
+}
