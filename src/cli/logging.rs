@@ -2,7 +2,11 @@
 
 use tracing_subscriber::EnvFilter;
 
+/// Ranks after the first of an MPI job log errors only: the first rank
+/// speaks for the job.
 pub fn init(verbose: u8, quiet: u8) {
+    let rank = crate::parallel::launcher::launched_rank(|k| std::env::var(k).ok());
+    let quiet = if rank > 0 { quiet.max(2) } else { quiet };
     let level = match (verbose, quiet) {
         (0, 0) => "info",
         (1, _) => "debug",

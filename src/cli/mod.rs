@@ -392,10 +392,16 @@ fn execute(
         eprintln!("error: --threads must be at least 1");
         return exit::USAGE;
     }
-    if let Err(e) = crate::parallel::launcher::refuse_several_ranks(|k| std::env::var(k).ok()) {
-        eprintln!("error: {e}");
-        return exit::USAGE;
-    }
+    let job = match crate::parallel::launcher::join(|k| std::env::var(k).ok()) {
+        Ok(job) => job,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::USAGE;
+        }
+    };
+    let comm = job.comm.clone();
+    // Every rank has the same outcome; the first rank reports it.
+    let root = comm.is_root();
     let interrupt = match crate::run::stop::Interrupt::install() {
         Ok(i) => i,
         Err(e) => {
@@ -410,8 +416,18 @@ fn execute(
         force: args.force,
         max_walltime: args.max_walltime,
         interrupt: Some(interrupt),
+        comm: comm.clone(),
     };
-    match go(&options) {
+    let outcome = go(&options);
+    if !root {
+        return match outcome {
+            Ok(s) if s.stopped.is_some() => exit::STOPPED,
+            Ok(_) => exit::SUCCESS,
+            Err(RunError::Invalid(_) | RunError::OutputInUse(_) | RunError::Resume(_)) => exit::INVALID_INPUT,
+            Err(_) => exit::RUN_FAILED,
+        };
+    }
+    match outcome {
         Ok(summary) => {
             out(&format!(
                 "{}: {} particles, {} steps to t = {:e} s, {} snapshots in {}/ ({:.2} s, {:.3e} particle-steps/s)\n",

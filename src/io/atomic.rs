@@ -2,6 +2,7 @@
 //! it, rename it over `path`, fsync the directory. A failure leaves `path`
 //! as it was and removes the temporary file.
 
+use crate::parallel::comm::Comm;
 use std::ffi::OsString;
 use std::fs;
 use std::io::ErrorKind;
@@ -59,4 +60,65 @@ fn sync_dir(dir: &Path) -> Result<(), IoErrorKind> {
 /// Writes a whole text file atomically.
 pub(crate) fn write_text_atomically(path: &Path, text: &str) -> Result<(), IoErrorKind> {
     write_atomically(path, |tmp| Ok(fs::write(tmp, text)?))
+}
+
+/// `write_atomically` by every rank of `comm` into one shared file: the
+/// first rank creates the temporary file, all write it, and the first
+/// rank moves it into place once every rank has succeeded. An error on
+/// any rank is every rank's error, with that rank's message.
+pub(crate) fn write_shared<F>(path: &Path, comm: &Comm, write: F) -> Result<(), IoErrorKind>
+where
+    F: FnOnce(&Path) -> Result<(), IoErrorKind>,
+{
+    if !comm.is_distributed() {
+        return write_atomically(path, write);
+    }
+    let dir = parent_dir(path);
+    let tmp = tmp_path(path);
+    let root = comm.is_root();
+    let created = if root {
+        fs::create_dir_all(dir).and_then(|()| fs::File::create(&tmp).map(drop))
+    } else {
+        Ok(())
+    };
+    agree(comm, created.map_err(IoErrorKind::from))?;
+    let written = agree(comm, write(&tmp));
+    if written.is_err() {
+        if root {
+            let _ = fs::remove_file(&tmp);
+        }
+        return written;
+    }
+    let moved = if root {
+        (|| -> Result<(), IoErrorKind> {
+            fs::File::open(&tmp)?.sync_all()?;
+            fs::rename(&tmp, path)?;
+            sync_dir(dir)
+        })()
+    } else {
+        Ok(())
+    };
+    agree(comm, moved)
+}
+
+/// Every rank's outcome made one: the error of the lowest failing rank,
+/// in its words, on every rank.
+pub(crate) fn agree(comm: &Comm, outcome: Result<(), IoErrorKind>) -> Result<(), IoErrorKind> {
+    if !comm.is_distributed() {
+        return outcome;
+    }
+    let me = comm.rank() as u64;
+    let first = comm.min_u64(if outcome.is_err() { me } else { u64::MAX });
+    if first == u64::MAX {
+        return Ok(());
+    }
+    let text = match &outcome {
+        Err(e) if first == me => e.to_string(),
+        _ => String::new(),
+    };
+    let text = comm.broadcast_text(first as usize, &text);
+    match outcome {
+        Err(e) if first == me => Err(e),
+        _ => Err(IoErrorKind::Invalid(format!("on rank {first}: {text}"))),
+    }
 }

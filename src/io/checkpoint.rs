@@ -19,13 +19,14 @@ use hdf5::Group;
 
 use crate::config::Material;
 
-use super::atomic::write_atomically;
+use super::atomic::write_shared;
 use super::error::{Action, IoError, IoErrorKind};
 use super::h5::{
     attr_scalar, attr_str, attr_str_array, create_file, open_file, ordered_group, read_attr_str, read_attr_strings,
     CHECKSUM_ATTR,
 };
 use super::snapshot::{invalid, read_fields, write_field, write_materials, Field, OwnedField};
+use crate::parallel::comm::Comm;
 
 pub const FORMAT: &str = "ejecta-checkpoint";
 /// Raised whenever the layout or the meaning of a stored quantity changes.
@@ -129,6 +130,14 @@ pub fn is_checkpoint(path: &Path) -> bool {
 /// fsync'ed, renamed into place, the directory fsync'ed. On error nothing is
 /// left at `path` and an earlier file there is intact.
 pub fn write_checkpoint(path: &Path, content: &CheckpointContent) -> Result<(), IoError> {
+    write_shared_checkpoint(path, content, &Comm::serial())
+}
+
+/// `write_checkpoint` by every rank of `comm` together into one file: each
+/// passes its own rows of the particle fields, stored in rank order; the
+/// engine fields are passed whole by the first rank and empty by the
+/// others.
+pub fn write_shared_checkpoint(path: &Path, content: &CheckpointContent, comm: &Comm) -> Result<(), IoError> {
     let fail = |kind| IoError::new(Action::WriteCheckpoint, path, kind);
     let rows = content
         .particles
@@ -145,11 +154,11 @@ pub fn write_checkpoint(path: &Path, content: &CheckpointContent) -> Result<(), 
             ))));
         }
     }
-    write_atomically(path, |tmp| write_hdf5(tmp, content, rows)).map_err(fail)
+    write_shared(path, comm, |tmp| write_hdf5(tmp, content, comm)).map_err(fail)
 }
 
-fn write_hdf5(tmp: &Path, c: &CheckpointContent, rows: usize) -> Result<(), IoErrorKind> {
-    let file = create_file(tmp)?;
+fn write_hdf5(tmp: &Path, c: &CheckpointContent, comm: &Comm) -> Result<(), IoErrorKind> {
+    let file = create_file(tmp, comm)?;
     attr_str(&file, "Format", FORMAT)?;
     attr_scalar(&file, "SchemaVersion", SCHEMA_VERSION)?;
     let header = ordered_group(&file, "Header")?;
@@ -169,10 +178,10 @@ fn write_hdf5(tmp: &Path, c: &CheckpointContent, rows: usize) -> Result<(), IoEr
     write_materials(&ordered_group(&file, "Materials")?, c.materials)?;
     let mut listed = Vec::new();
     let mut sums = Vec::new();
-    for (group, fields, rows) in [(PARTICLES, c.particles, Some(rows)), (ENGINE, c.engine, None)] {
+    for (group, fields) in [(PARTICLES, c.particles), (ENGINE, c.engine)] {
         let g = ordered_group(&file, group)?;
         for f in fields {
-            let sum = write_field(&g, f, rows.unwrap_or(f.column.len() / f.column.width()))?;
+            let sum = write_field(&g, f, comm)?;
             listed.push(format!("{group}/{}", f.name));
             sums.push(sum);
         }

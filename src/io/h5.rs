@@ -8,6 +8,7 @@
 //! returns for fixed-length strings. hdf5-metno only has compile-time sized
 //! fixed strings, so these go through the C API.
 
+use crate::parallel::comm::Comm;
 use std::ffi::c_void;
 use std::path::Path;
 
@@ -27,9 +28,18 @@ pub(crate) const CHECKSUM_ATTR: &str = "CRC32";
 /// 64 KiB, which the workflow text may need; no object records a
 /// modification time, so the same content always gives the same bytes;
 /// strong close: nothing stays open.
-pub(crate) fn create_file(path: &Path) -> hdf5::Result<File> {
+/// On several ranks the file is one, opened by all of them together
+/// (MPI-IO), each writing its own rows.
+pub(crate) fn create_file(path: &Path, comm: &Comm) -> hdf5::Result<File> {
+    #[cfg(not(feature = "mpio"))]
+    let _ = comm;
     File::with_options()
         .with_fapl(|p| {
+            #[cfg(feature = "mpio")]
+            if let Some(world) = comm.raw() {
+                use mpi::raw::AsRaw;
+                p.mpio(world.as_raw(), None);
+            }
             p.fclose_degree(FileCloseDegree::Strong)
                 .libver_v18()
                 .file_locking(false)
@@ -91,17 +101,61 @@ pub(crate) fn checksum<T: Element>(data: &[T]) -> u32 {
     hasher.finalize()
 }
 
-/// Writes one dataset with its checksum attribute and returns the checksum.
-pub(crate) fn write_column<T: Element>(group: &Group, name: &str, shape: &[usize], data: &[T]) -> hdf5::Result<u32> {
+/// The CRC-32 of every rank's `data` one after the other, from each
+/// rank's own CRC (CRC-32 combines over concatenation).
+fn shared_checksum<T: Element>(data: &[T], comm: &Comm) -> u32 {
+    let own = checksum(data);
+    if !comm.is_distributed() {
+        return own;
+    }
+    let parts = comm.all_gather_u64(&[u64::from(own), (data.len() * T::SIZE) as u64]);
+    let mut whole = crc32fast::Hasher::new();
+    for p in parts.chunks_exact(2) {
+        whole.combine(&crc32fast::Hasher::new_with_initial_len(p[0] as u32, p[1]));
+    }
+    whole.finalize()
+}
+
+/// Writes one dataset, `width` values per row (`None`: a 1-D dataset),
+/// with its checksum attribute, and returns the checksum. On several
+/// ranks each passes its own rows; they go one after the other in rank
+/// order.
+pub(crate) fn write_column<T: Element>(
+    group: &Group,
+    name: &str,
+    width: Option<usize>,
+    data: &[T],
+    comm: &Comm,
+) -> hdf5::Result<u32> {
+    let w = width.unwrap_or(1);
+    let own = data.len() / w;
+    let counts = comm.all_gather_u64(&[own as u64]);
+    let first = counts[..comm.rank()].iter().sum::<u64>() as usize;
+    let rows = counts.iter().sum::<u64>() as usize;
+    let shape = match width {
+        None => vec![rows],
+        Some(w) => vec![rows, w],
+    };
     let ds = group
         .new_dataset::<T>()
         .shape(shape)
         .obj_track_times(false)
         .create(name)?;
-    if !data.is_empty() {
-        ds.write_raw(data)?;
+    if !comm.is_distributed() {
+        if !data.is_empty() {
+            ds.write_raw(data)?;
+        }
+    } else if own > 0 {
+        let rows = first..first + own;
+        match width {
+            None => ds.write_slice(ndarray::ArrayView1::from(data), rows)?,
+            Some(w) => {
+                let view = ndarray::ArrayView2::from_shape((own, w), data).map_err(|e| e.to_string())?;
+                ds.write_slice(view, (rows, ..))?
+            }
+        }
     }
-    let sum = checksum(data);
+    let sum = shared_checksum(data, comm);
     attr_scalar(&ds, CHECKSUM_ATTR, sum)?;
     Ok(sum)
 }

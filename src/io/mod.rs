@@ -13,9 +13,12 @@ pub mod xdmf;
 mod tests;
 
 pub(crate) use atomic::write_text_atomically;
-pub use checkpoint::{read_checkpoint, write_checkpoint, Checkpoint, CheckpointContent, Value};
+pub use checkpoint::{
+    read_checkpoint, write_checkpoint, write_shared_checkpoint, Checkpoint, CheckpointContent, Value,
+};
 pub use error::{IoError, IoErrorKind};
 pub use snapshot::{
-    read_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField, Provenance, Snapshot, SnapshotHeader,
+    read_snapshot, write_shared_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField, Provenance, Snapshot,
+    SnapshotHeader,
 };
 pub use xdmf::xdmf_path;

@@ -11,13 +11,14 @@ use hdf5::{Group, IndexType, IterationOrder};
 use crate::config::Material;
 use crate::eos::{Eos, Tension};
 
-use super::atomic::write_atomically;
+use super::atomic::{agree, write_shared};
 use super::error::{Action, IoError, IoErrorKind};
 use super::h5::{
     attr_array, attr_scalar, attr_str, attr_str_array, create_file, open_file, ordered_group, read_attr_str,
     read_attr_strings, read_column, write_column,
 };
 use super::xdmf;
+use crate::parallel::comm::Comm;
 
 /// The group holding the particle datasets (GADGET's gas particle type).
 pub const PARTICLE_GROUP: &str = "PartType0";
@@ -205,18 +206,50 @@ pub fn write_snapshot(
     fields: &[Field],
     prov: &Provenance,
 ) -> Result<(), IoError> {
-    let fail = |kind| IoError::new(Action::WriteSnapshot, path, kind);
-    validate(header, fields).map_err(|msg| fail(IoErrorKind::Invalid(msg)))?;
-    write_atomically(path, |tmp| write_hdf5(tmp, header, fields, prov)).map_err(fail)?;
-    xdmf::write_xdmf(path, header, fields)
+    write_shared_snapshot(path, header, fields, prov, &Comm::serial())
 }
 
-fn validate(header: &SnapshotHeader, fields: &[Field]) -> Result<(), String> {
+/// `write_snapshot` by every rank of `comm` together into one file: each
+/// passes its own rows of every field (`header.num_part` rows in all),
+/// and they are stored in rank order.
+pub fn write_shared_snapshot(
+    path: &Path,
+    header: &SnapshotHeader,
+    fields: &[Field],
+    prov: &Provenance,
+    comm: &Comm,
+) -> Result<(), IoError> {
+    let fail = |kind| IoError::new(Action::WriteSnapshot, path, kind);
+    let rows = comm.sum_u64(
+        fields
+            .first()
+            .map_or(0, |f| (f.column.len() / f.column.width().max(1)) as u64),
+    );
+    let checked = if rows == header.num_part || fields.is_empty() {
+        validate(
+            header,
+            fields,
+            fields
+                .first()
+                .map_or(header.num_part as usize, |f| f.column.len() / f.column.width().max(1)),
+        )
+    } else {
+        Err(format!("the ranks hold {rows} rows for {} particles", header.num_part))
+    };
+    agree(comm, checked.map_err(IoErrorKind::Invalid)).map_err(fail)?;
+    write_shared(path, comm, |tmp| write_hdf5(tmp, header, fields, prov, comm)).map_err(fail)?;
+    if comm.is_root() {
+        xdmf::write_xdmf(path, header, fields)?;
+    }
+    Ok(())
+}
+
+/// The header and fields, each field with `n` rows on this process.
+fn validate(header: &SnapshotHeader, fields: &[Field], n: usize) -> Result<(), String> {
     if !(1..=3).contains(&header.dimension) {
         return Err(format!("dimension must be 1, 2 or 3, not {}", header.dimension));
     }
-    let n =
-        usize::try_from(header.num_part).map_err(|_| format!("{} particles do not fit in memory", header.num_part))?;
+    usize::try_from(header.num_part).map_err(|_| format!("{} particles do not fit in memory", header.num_part))?;
     let mut seen = HashSet::new();
     for f in fields {
         let name = f.name;
@@ -250,8 +283,14 @@ fn validate(header: &SnapshotHeader, fields: &[Field]) -> Result<(), String> {
     Ok(())
 }
 
-fn write_hdf5(tmp: &Path, header: &SnapshotHeader, fields: &[Field], prov: &Provenance) -> Result<(), IoErrorKind> {
-    let file = create_file(tmp)?;
+fn write_hdf5(
+    tmp: &Path,
+    header: &SnapshotHeader,
+    fields: &[Field],
+    prov: &Provenance,
+    comm: &Comm,
+) -> Result<(), IoErrorKind> {
+    let file = create_file(tmp, comm)?;
     write_header(&ordered_group(&file, "Header")?, header)?;
     write_units(&ordered_group(&file, "Units")?)?;
     write_materials(&ordered_group(&file, "Materials")?, prov.materials)?;
@@ -259,7 +298,7 @@ fn write_hdf5(tmp: &Path, header: &SnapshotHeader, fields: &[Field], prov: &Prov
     attr_str(&workflow, "Source", prov.workflow_source)?;
     attr_str(&workflow, "ResolvedConfig", prov.resolved_config)?;
     drop(workflow);
-    write_particles(&ordered_group(&file, PARTICLE_GROUP)?, header.num_part, fields)?;
+    write_particles(&ordered_group(&file, PARTICLE_GROUP)?, fields, comm)?;
     // Closing reports errors of the final flush (e.g. a full disk).
     file.close()?;
     Ok(())
@@ -379,21 +418,21 @@ pub(crate) fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Re
     Ok(())
 }
 
-fn write_particles(group: &Group, num_part: u64, fields: &[Field]) -> hdf5::Result<()> {
+fn write_particles(group: &Group, fields: &[Field], comm: &Comm) -> hdf5::Result<()> {
     for f in fields {
-        write_field(group, f, num_part as usize)?;
+        write_field(group, f, comm)?;
     }
     Ok(())
 }
 
 /// One field as a `rows`-row dataset (N×width for wide f64 columns), with
 /// its checksum, which it returns.
-pub(crate) fn write_field(group: &Group, f: &Field, rows: usize) -> hdf5::Result<u32> {
+pub(crate) fn write_field(group: &Group, f: &Field, comm: &Comm) -> hdf5::Result<u32> {
     match f.column {
-        Column::F64 { data, width: 1 } => write_column(group, f.name, &[rows], data),
-        Column::F64 { data, width } => write_column(group, f.name, &[rows, width], data),
-        Column::U64(data) => write_column(group, f.name, &[rows], data),
-        Column::U32(data) => write_column(group, f.name, &[rows], data),
+        Column::F64 { data, width: 1 } => write_column(group, f.name, None, data, comm),
+        Column::F64 { data, width } => write_column(group, f.name, Some(width), data, comm),
+        Column::U64(data) => write_column(group, f.name, None, data, comm),
+        Column::U32(data) => write_column(group, f.name, None, data, comm),
     }
 }
 

@@ -65,6 +65,24 @@ impl ExactSum {
         }
     }
 
+    /// The accumulator as words (normalised limbs, then the special
+    /// terms' bits), to send to another process.
+    pub fn to_words(&self) -> Vec<u64> {
+        let mut n = self.clone();
+        n.normalise();
+        n.limbs.iter().map(|&l| l as u64).chain([n.special.to_bits()]).collect()
+    }
+
+    /// The accumulator that `to_words` gave.
+    pub fn from_words(words: &[u64]) -> Self {
+        let mut s = ExactSum::default();
+        for (l, &w) in s.limbs.iter_mut().zip(words) {
+            *l = w as i64;
+        }
+        s.special = f64::from_bits(words[LIMBS]);
+        s
+    }
+
     /// Adds another accumulator's terms, exactly.
     pub fn merge(&mut self, other: &ExactSum) {
         self.normalise();
@@ -180,7 +198,8 @@ mod tests {
             for chunk in terms.chunks(terms.len().div_ceil(parts)) {
                 let mut part = ExactSum::default();
                 chunk.iter().for_each(|&x| part.add(x));
-                total.merge(&part);
+                // As another process would send it.
+                total.merge(&ExactSum::from_words(&part.to_words()));
             }
             assert_eq!(forward.to_bits(), total.value().to_bits(), "{parts} parts");
         }

@@ -2,6 +2,7 @@
 //! threads (or, for the decomposition, of ranks), and what an MPI launcher
 //! says about the job.
 
+pub mod comm;
 pub mod decomposition;
 pub mod exact_sum;
 pub mod launcher;
@@ -11,6 +12,11 @@ use rayon::prelude::*;
 /// Σ_{i<n} f(i), exactly, rounded once ([`exact_sum`]): the same bits for
 /// any thread count, any order, and any split of the terms among ranks.
 pub fn deterministic_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    accumulate(n, f).value()
+}
+
+/// The exact accumulator of Σ_{i<n} f(i), to merge with other processes'.
+pub fn accumulate(n: usize, f: impl Fn(usize) -> f64 + Sync) -> exact_sum::ExactSum {
     (0..n)
         .into_par_iter()
         .fold(exact_sum::ExactSum::default, |mut s, i| {
@@ -21,7 +27,6 @@ pub fn deterministic_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
             a.merge(&b);
             a
         })
-        .value()
 }
 
 #[cfg(test)]

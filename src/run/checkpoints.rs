@@ -8,6 +8,7 @@ use super::RunError;
 use crate::io::error::Action;
 use crate::io::{self, Checkpoint, CheckpointContent, Field, IoError, IoErrorKind, OwnedColumn, Value};
 use crate::kernel::Kernel;
+use crate::parallel::comm::Comm;
 use crate::sph::particles::State;
 use crate::sph::Scheme;
 use crate::workflow::Workflow;
@@ -110,13 +111,31 @@ pub struct Store {
     pub lineage: Vec<LineageEntry>,
     /// Absolute snapshot directory, recorded so that `resume` finds it.
     pub output_dir: PathBuf,
-    /// Held for the whole run: one process per checkpoint directory.
-    _lock: fs::File,
+    /// Held for the whole run: one job per checkpoint directory (the
+    /// first rank holds it for all).
+    _lock: Option<fs::File>,
+    comm: Comm,
 }
 
 impl Store {
     /// Takes the checkpoint directory for this process, creating it.
-    pub fn open(dir: &Path, keep: u32, lineage: Vec<LineageEntry>, output_dir: PathBuf) -> Result<Store, RunError> {
+    pub fn open(
+        dir: &Path,
+        keep: u32,
+        lineage: Vec<LineageEntry>,
+        output_dir: PathBuf,
+        comm: &Comm,
+    ) -> Result<Store, RunError> {
+        if !comm.is_root() {
+            return Ok(Store {
+                dir: dir.to_path_buf(),
+                keep,
+                lineage,
+                output_dir,
+                _lock: None,
+                comm: comm.clone(),
+            });
+        }
         let fail = |e: std::io::Error| RunError::Io(IoError::new(Action::WriteCheckpoint, dir, IoErrorKind::Os(e)));
         fs::create_dir_all(dir).map_err(fail)?;
         let lock_path = dir.join(".lock");
@@ -148,7 +167,8 @@ impl Store {
             keep,
             lineage,
             output_dir,
-            _lock: lock,
+            _lock: Some(lock),
+            comm: comm.clone(),
         })
     }
 
@@ -182,7 +202,7 @@ impl Store {
             ("Dimension", Value::U64(D as u64)),
             ("Scheme", Value::Str(S::NAME.to_string())),
             ("Kernel", Value::Str(workflow.config.kernel.kind.name().to_string())),
-            ("NumPart", Value::U64(s.len() as u64)),
+            ("NumPart", Value::U64(sim.total as u64)),
             ("Simulation", Value::Str(workflow.config.name.clone())),
             (
                 "RunId",
@@ -217,7 +237,9 @@ impl Store {
             Field::f64("PeakPressure", &s.peak_pressure, 1),
         ];
         particles.push(Field::f64("SignalVelocity", &engine.v_signal, 1));
-        let engine_fields = [Field::u32("TreeTopology", &engine.tree)];
+        // Engine fields are whole on the first rank.
+        let tree: &[u32] = if self.comm.is_root() { &engine.tree } else { &[] };
+        let engine_fields = [Field::u32("TreeTopology", tree)];
         let resolved = workflow.config.to_ron();
         let fail = RunError::Checkpoint;
         let lineage = lineage_to_ron(&self.lineage)
@@ -232,10 +254,28 @@ impl Store {
             particles: &particles,
             engine: &engine_fields,
         };
-        io::write_checkpoint(&path, &content).map_err(fail)?;
-        // Verified on disk before anything older goes.
-        io::read_checkpoint(&path).map_err(fail)?;
-        self.prune(sim.step);
+        io::write_shared_checkpoint(&path, &content, &self.comm).map_err(fail)?;
+        // Verified on disk before anything older goes (by the first rank,
+        // which reads the whole file).
+        let verified = if self.comm.is_root() {
+            io::read_checkpoint(&path)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        } else {
+            String::new()
+        };
+        let verified = self.comm.broadcast_text(0, &verified);
+        if !verified.is_empty() {
+            return Err(fail(IoError::new(
+                Action::ReadCheckpoint,
+                &path,
+                IoErrorKind::Damaged(verified),
+            )));
+        }
+        if self.comm.is_root() {
+            self.prune(sim.step);
+        }
         Ok(path)
     }
 

@@ -41,6 +41,8 @@ pub struct RunOptions {
     pub max_walltime: Option<f64>,
     /// Signals to stop on (installed by the command line).
     pub interrupt: Option<stop::Interrupt>,
+    /// The ranks that run the simulation together (one process by default).
+    pub comm: crate::parallel::comm::Comm,
 }
 
 /// Where a run writes, where it starts from, and its history.
@@ -138,7 +140,7 @@ pub fn run(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, RunE
             .clone()
             .unwrap_or_else(|| PathBuf::from(c.checkpoint_dir())),
         lineage: vec![LineageEntry {
-            run_id: checkpoints::new_run_id(),
+            run_id: options.comm.broadcast_text(0, &checkpoints::new_run_id()),
             resumed_from: None,
             step: 0,
             time: 0.0,
@@ -169,7 +171,7 @@ pub fn resume(target: &std::path::Path, sets: &[String], options: &RunOptions) -
     };
     let mut lineage = resumed.lineage.clone();
     lineage.push(LineageEntry {
-        run_id: checkpoints::new_run_id(),
+        run_id: options.comm.broadcast_text(0, &checkpoints::new_run_id()),
         resumed_from: Some(format!(
             "{} (run {})",
             resumed.path.display(),
@@ -265,16 +267,32 @@ fn space<const D: usize>(c: &Config) -> Space<D> {
     space
 }
 
-/// Describes a failure at particle `index` for the user.
+/// Describes a failure at particle `index` (global) for the user; on
+/// several ranks the rank that holds the particle describes it to all.
 fn describe<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>, c: &Config, f: &Failure) -> String {
+    let owner = sim.owner_of(f.index);
     let s = &sim.state;
-    let i = f.index.min(s.len().saturating_sub(1));
-    let body = &c.bodies[s.body[i] as usize];
-    let material = &c.materials[s.material[i] as usize];
-    format!(
-        "{} {} ({}) at particle {} (body `{}`, material `{}`, position {:?}) at step {}, time {:e} s",
-        f.quantity, f.reason, f.value, s.id[i], body.name, material.name, s.pos[i], sim.step, sim.time
-    )
+    let mut text = String::new();
+    if sim.comm.rank() == owner && !s.is_empty() {
+        let i = f.index.saturating_sub(sim.offset).min(s.len() - 1);
+        let body = &c.bodies[s.body[i] as usize];
+        let material = &c.materials[s.material[i] as usize];
+        text = format!(
+            "{} {} ({}) at particle {} (body `{}`, material `{}`, position {:?}) at step {}, time {:e} s",
+            f.quantity, f.reason, f.value, s.id[i], body.name, material.name, s.pos[i], sim.step, sim.time
+        );
+    }
+    sim.comm.broadcast_text(owner, &text)
+}
+
+/// One outcome on every rank for a step that only some ranks take (the
+/// first rank's locks and removals): an error anywhere is an error
+/// everywhere.
+fn collectively<T>(comm: &crate::parallel::comm::Comm, outcome: Result<T, RunError>) -> Result<T, RunError> {
+    if comm.any(outcome.is_err()) && outcome.is_ok() {
+        return Err(RunError::Setup("another rank could not set up the run".into()));
+    }
+    outcome
 }
 
 fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
@@ -285,6 +303,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
 ) -> Result<RunSummary, RunError> {
     let c = &workflow.config;
     let wall = Instant::now();
+    let comm = &options.comm;
     let space = space::<D>(c);
     let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
     let settings = Settings {
@@ -301,11 +320,15 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(SmoothedRadius::new::<D, K>()),
         },
     };
-    let mut store = checkpoints::Store::open(
-        &plan.checkpoint_dir,
-        c.checkpoint.keep,
-        plan.lineage.clone(),
-        absolute(&plan.output_dir),
+    let mut store = collectively(
+        comm,
+        checkpoints::Store::open(
+            &plan.checkpoint_dir,
+            c.checkpoint.keep,
+            plan.lineage.clone(),
+            absolute(&plan.output_dir),
+            comm,
+        ),
     )?;
     let dir = &plan.output_dir;
     let write = |sim: &mut Simulation<D, K, S>, index: u64| -> Result<(), RunError> {
@@ -316,7 +339,12 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     };
     let (mut sim, mut schedule) = match &plan.resume {
         None => {
-            clear_foreign_checkpoints(&plan.checkpoint_dir, c, options.force)?;
+            let cleared = if comm.is_root() {
+                clear_foreign_checkpoints(&plan.checkpoint_dir, c, options.force)
+            } else {
+                Ok(())
+            };
+            collectively(comm, cleared)?;
             let state = ic::generate::<D>(c).map_err(RunError::Setup)?;
             tracing::info!(
                 "{}: {} particles, {}D, {} with {}",
@@ -327,7 +355,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
                 c.kernel.kind.name()
             );
             check_support_fits(c, &state.h, K::GAMMA)?;
-            let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings)
+            let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone())
                 .map_err(|f| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f))))?;
             write(&mut sim, 0)?;
             let schedule = Schedule {
@@ -340,9 +368,9 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             };
             (sim, schedule)
         }
-        Some(r) => restore::<D, K, S>(r, c, space, scheme, eos, settings)?,
+        Some(r) => restore::<D, K, S>(r, c, space, scheme, eos, settings, comm)?,
     };
-    let n = sim.state.len();
+    let n = sim.total;
     let end = c.run.end_time;
     let complete = |sim: &Simulation<D, K, S>| sim.time >= end || c.run.max_steps.is_some_and(|m| sim.step >= m);
     let mut watch = stop::Watch::new(
@@ -368,7 +396,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             Ok(())
         };
     let already_complete = plan.resume.is_some() && complete(&sim);
-    if already_complete {
+    if already_complete && comm.is_root() {
         tracing::info!(
             "the run is already complete at step {}, t = {:e} s; nothing to do",
             sim.step,
@@ -419,14 +447,22 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             schedule.snapshots += 1;
             schedule.next_output += 1;
         }
-        progress.update(sim.step, sim.time, dt);
+        if comm.is_root() {
+            progress.update(sim.step, sim.time, dt);
+        }
         watch.longest_step = watch.longest_step.max(step_start.elapsed().as_secs_f64());
         if complete(&sim) {
             break;
         }
-        let reason = watch.check(snapshot_cost);
+        let mut reason = watch.check(snapshot_cost);
+        // A stop anywhere stops every rank; the clock is the first rank's.
+        if comm.any(reason.is_some()) && reason.is_none() {
+            reason = Some(stop::StopReason::Signal("a stop requested on another rank"));
+        }
         let periodic = match c.checkpoint.cadence {
-            CheckpointCadence::WallClock(every) => last_checkpoint.elapsed().as_secs_f64() >= every,
+            CheckpointCadence::WallClock(every) => {
+                comm.any(comm.is_root() && last_checkpoint.elapsed().as_secs_f64() >= every)
+            }
             CheckpointCadence::Steps(k) => sim.step % k == 0,
         };
         if reason.is_some() || periodic {
@@ -434,7 +470,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             last_checkpoint = Instant::now();
         }
         if let Some(reason) = reason {
-            if matches!(reason, stop::StopReason::StopFile(_)) {
+            if matches!(reason, stop::StopReason::StopFile(_)) && comm.is_root() {
                 watch.clear_stop_file();
             }
             tracing::warn!(
@@ -461,9 +497,10 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         steps: sim.step,
         time: sim.time,
         snapshots: schedule.snapshots,
-        wall_seconds: wall.elapsed().as_secs_f64(),
+        wall_seconds: comm.max_f64(wall.elapsed().as_secs_f64()),
         mean_neighbours: sim.mean_gather_neighbours(),
-        peak_memory_bytes: peak_memory(),
+        // The largest rank's.
+        peak_memory_bytes: peak_memory().map(|m| comm.max_u64(m)),
         energy_error: energy_error(energy0, energy1, &sim),
         min_time_step,
         timings: sim.timings,
@@ -513,13 +550,25 @@ fn restore<const D: usize, K: Kernel<D>, S: Scheme>(
     scheme: S,
     eos: Vec<Eos>,
     settings: Settings<D>,
+    comm: &crate::parallel::comm::Comm,
 ) -> Result<(Simulation<D, K, S>, Schedule), RunError> {
     let ck = &r.checkpoint;
     let damaged = |e: String| RunError::Resume(format!("{}: {e}", r.path.display()));
     let (state, engine, mut schedule, clamps) = checkpoints::restored_state::<D>(ck).map_err(damaged)?;
     let (time, step) = (ck.f64("Time").map_err(damaged)?, ck.u64("Step").map_err(damaged)?);
-    let sim = Simulation::<D, K, S>::restore(state, space, scheme, eos, settings, engine, time, step, clamps)
-        .map_err(damaged)?;
+    let sim = Simulation::<D, K, S>::restore(
+        state,
+        space,
+        scheme,
+        eos,
+        settings,
+        engine,
+        time,
+        step,
+        clamps,
+        comm.clone(),
+    )
+    .map_err(damaged)?;
     // The engine must agree with the one that wrote the file on the next step.
     let stored_dt = ck.f64("NextDt").map_err(damaged)?;
     if sim.stable_dt().0.to_bits() != stored_dt.to_bits() {
@@ -534,7 +583,7 @@ fn restore<const D: usize, K: Kernel<D>, S: Scheme>(
     tracing::info!(
         "{}: {} particles, {}D, {} with {}, resumed from {} at step {}, t = {:e} s",
         c.name,
-        sim.state.len(),
+        sim.total,
         D,
         S::NAME,
         c.kernel.kind.name(),
@@ -566,17 +615,16 @@ fn check_support_fits(c: &Config, h: &[f64], gamma: f64) -> Result<(), RunError>
     Ok(())
 }
 
-/// Total energy, summed in id-independent fixed chunks so the value does
-/// not depend on the thread count.
+/// Total energy, summed exactly, so the value depends on neither the
+/// thread count nor the rank count.
 fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) -> f64 {
     let s = &sim.state;
     let g = sim.settings.gravity;
-    let per = |i: usize| {
+    sim.sum(|i: usize| {
         let v2: f64 = s.vel[i].iter().map(|v| v * v).sum();
         let pot = g.map_or(0.0, |g| -(0..D).map(|a| g[a] * s.pos[i][a]).sum::<f64>());
         s.mass[i] * (0.5 * v2 + s.u[i] + pot)
-    };
-    crate::parallel::deterministic_sum(s.len(), per)
+    })
 }
 
 /// (E1 − E0)/|E0|; a scene that starts with no energy (cold gas at rest)
@@ -586,9 +634,7 @@ fn energy_error<const D: usize, K: Kernel<D>, S: Scheme>(e0: f64, e1: f64, sim: 
         return (e1 - e0) / e0.abs();
     }
     let s = &sim.state;
-    let scale = crate::parallel::deterministic_sum(s.len(), |i| {
-        s.mass[i] * (0.5 * s.vel[i].iter().map(|v| v * v).sum::<f64>() + s.u[i].abs())
-    });
+    let scale = sim.sum(|i| s.mass[i] * (0.5 * s.vel[i].iter().map(|v| v * v).sum::<f64>() + s.u[i].abs()));
     if scale > 0.0 {
         e1 / scale
     } else {

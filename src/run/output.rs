@@ -1,5 +1,7 @@
 //! Snapshot assembly: the engine's arrays, reordered by particle id and
-//! padded to three components, handed to the I/O layer.
+//! padded to three components, handed to the I/O layer. On several ranks
+//! each rank first receives the particles of its block of ids and writes
+//! those rows of the shared file.
 
 use super::simulation::Simulation;
 use crate::config::{Config, SNAPSHOT_FIELDS};
@@ -33,12 +35,17 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
     workflow: &Workflow,
     path: &Path,
 ) -> Result<(), IoError> {
+    let blocks;
+    let (s, d, first) = if sim.comm.is_distributed() {
+        blocks = sim.id_block();
+        (&blocks.0, &blocks.1, blocks.2)
+    } else {
+        (&sim.state, &sim.derived, 0)
+    };
     let config: &Config = &workflow.config;
-    let s = &sim.state;
-    let d = &sim.derived;
     let mut order = vec![0usize; s.len()];
     for (i, &id) in s.id.iter().enumerate() {
-        order[id as usize] = i;
+        order[id as usize - first] = i;
     }
     let coords = padded(&order, &s.pos);
     let vels = padded(&order, &s.vel);
@@ -92,7 +99,7 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
         dimension: D,
         box_size,
         scheme: S::NAME.to_string(),
-        num_part: s.len() as u64,
+        num_part: sim.total as u64,
     };
     let resolved = config.to_ron();
     let prov = Provenance {
@@ -100,5 +107,5 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
         resolved_config: &resolved,
         materials: &config.materials,
     };
-    io::write_snapshot(path, &header, &fields, &prov)
+    io::write_shared_snapshot(path, &header, &fields, &prov, &sim.comm)
 }

@@ -1,10 +1,14 @@
 //! The engine: particle state, tree, neighbour lists and the time step,
 //! generic over dimension, kernel and scheme. It calls the scheme's passes
-//! but holds no physics of its own.
+//! but holds no physics of its own. On several ranks each holds a
+//! contiguous stretch of the global curve order (`distributed`).
+
+mod distributed;
 
 use crate::eos::Eos;
 use crate::integrate;
 use crate::kernel::Kernel;
+use crate::parallel::comm::Comm;
 use crate::sph::density::{self, Smoothing};
 use crate::sph::geometry::Geometry;
 use crate::sph::particles::{Derived, State};
@@ -43,6 +47,12 @@ pub struct Timings {
     pub io: f64,
     /// Checkpoint writing and verification.
     pub checkpoint: f64,
+    /// Halo exchange between ranks (selection, packing, transfer).
+    pub exchange: f64,
+    /// Decomposition: the distributed sort, migration and rebalancing.
+    pub decomposition: f64,
+    /// Words (8 bytes) this rank sent to other ranks.
+    pub words_sent: u64,
 }
 
 /// The engine's own state between steps, beyond the particles: see
@@ -71,19 +81,29 @@ pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
     moved_since_sort: f64,
     /// u_c per material for the energy time-step limit (`integrate`).
     energy_scale: Vec<f64>,
+    /// The ranks this simulation runs on.
+    pub comm: Comm,
+    /// Global index (in the curve order) of this rank's first particle,
+    /// and the number of particles on all ranks.
+    pub offset: usize,
+    pub total: usize,
     kernel: PhantomData<K>,
 }
 
 impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// Sets up the engine and evaluates the forces of the initial state.
+    /// On several ranks every rank passes the whole initial state and
+    /// keeps its share of it.
     pub fn new(
         state: State<D>,
         space: Space<D>,
         scheme: S,
         eos: Vec<Eos>,
         settings: Settings<D>,
+        comm: Comm,
     ) -> Result<Self, Failure> {
         let energy_scale = energy_scales(&eos);
+        let total = state.len();
         let mut sim = Simulation {
             state,
             derived: Derived::default(),
@@ -98,10 +118,16 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             tree: Tree::default(),
             moved_since_sort: f64::INFINITY,
             energy_scale,
+            comm,
+            offset: 0,
+            total,
             kernel: PhantomData,
         };
-        sim.derived.resize(sim.state.len());
         sim.sort_if_needed();
+        if sim.comm.is_distributed() {
+            sim.keep_share();
+        }
+        sim.derived.resize(sim.state.len());
         integrate::predict(&sim.state, &mut sim.derived, 0.0, true);
         sim.evaluate()?;
         Ok(sim)
@@ -112,6 +138,9 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// that sort and the signal velocities that set the next time step.
     /// Nothing is re-evaluated, so the next step is the one the
     /// interrupted run would have taken, bit for bit.
+    /// On several ranks every rank passes the whole stored state and keeps
+    /// its share of it; the neighbour lists do not depend on the tree's
+    /// shape, so a checkpoint of any rank count continues on any other.
     #[allow(clippy::too_many_arguments)]
     pub fn restore(
         state: State<D>,
@@ -123,6 +152,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         time: f64,
         step: u64,
         clamps: Clamps,
+        comm: Comm,
     ) -> Result<Self, String> {
         let n = state.len();
         if engine.v_signal.len() != n {
@@ -133,7 +163,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let mut derived = Derived::default();
         derived.resize(n);
         derived.v_signal = engine.v_signal;
-        Ok(Simulation {
+        let mut sim = Simulation {
             state,
             derived,
             space,
@@ -147,14 +177,27 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             tree,
             moved_since_sort: engine.moved_since_sort,
             energy_scale,
+            comm,
+            offset: 0,
+            total: n,
             kernel: PhantomData,
-        })
+        };
+        if sim.comm.is_distributed() {
+            sim.keep_share();
+        }
+        Ok(sim)
     }
 
     /// What the engine carries between steps besides the particle state.
     pub fn engine_state(&self) -> EngineState {
         EngineState {
-            tree: self.tree.topology(),
+            // Ranks keep no global tree; any tree over the stored order
+            // gives the same neighbour lists.
+            tree: if self.comm.is_distributed() {
+                Tree::<D>::by_count(self.total).topology()
+            } else {
+                self.tree.topology()
+            },
             moved_since_sort: self.moved_since_sort,
             v_signal: self.derived.v_signal.clone(),
         }
@@ -164,15 +207,25 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// itself included, at the last force evaluation.
     pub fn mean_gather_neighbours(&self) -> f64 {
         let count = &self.derived.neighbour_count;
-        crate::parallel::deterministic_sum(count.len(), |i| f64::from(count[i])) / count.len().max(1) as f64
+        self.sum(|i| f64::from(count[i])) / self.total.max(1) as f64
+    }
+
+    /// Σ f(i) over every rank's particles, exactly, rounded once.
+    pub fn sum(&self, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+        self.comm.exact_sum(crate::parallel::accumulate(self.state.len(), f))
     }
 
     fn sort_if_needed(&mut self) {
-        let n = self.state.len();
         let h = &self.state.h;
-        let mean_support = crate::parallel::deterministic_sum(n, |i| K::support(h[i])) / n.max(1) as f64;
+        let mean_support = self.sum(|i| K::support(h[i])) / self.total.max(1) as f64;
         if self.moved_since_sort < RESORT_FRACTION * mean_support {
+            if self.comm.is_distributed() {
+                self.rebalance_if_needed();
+            }
             return;
+        }
+        if self.comm.is_distributed() && self.moved_since_sort.is_finite() {
+            return self.sort_distributed();
         }
         let t = Instant::now();
         let order = tree::morton_order(&self.state.pos, &self.state.id);
@@ -185,12 +238,11 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// Density, thermodynamics and forces at the current positions and the
     /// predicted velocities, energies and densities in `derived`.
     fn evaluate(&mut self) -> Result<(), Failure> {
-        let (s, d) = (&mut self.state, &mut self.derived);
-        for (r, &h) in d.search_radius.iter_mut().zip(&s.h) {
-            *r = SKIN * K::support(h);
+        if self.comm.is_distributed() {
+            return self.evaluate_distributed();
         }
-        self.settings.geometry.rings(s, d);
-        self.scheme.weights(s, d, &self.eos);
+        self.prepare_evaluation();
+        let (s, d) = (&mut self.state, &mut self.derived);
         // The lists of this evaluation; the old ones are freed before a new
         // search so that only one set is alive at a time.
         let mut nb = Neighbours::default();
@@ -223,7 +275,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
                             index: i,
                             quantity: "h",
                             value: s.h[i],
-                            reason: "the smoothing length keeps growing (h runaway)",
+                            reason: H_RUNAWAY,
                         });
                     }
                     tracing::debug!("{} particles outgrew their neighbour search; widening it", list.len());
@@ -233,9 +285,45 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
                 }
             }
         }
+        let t = Instant::now();
+        self.close_density();
+        let (s, d) = (&mut self.state, &mut self.derived);
+        let n = s.len();
+        force::pass::<D, K>(
+            &self.space,
+            &nb,
+            s,
+            d,
+            self.settings.viscosity,
+            self.scheme.evolves_density(),
+            0..n,
+        );
+        // Lists are rebuilt at every evaluation: free them now, so they are
+        // not held through the kick, the drift and snapshot writing.
+        drop(nb);
+        self.finish_forces();
+        self.timings.force += t.elapsed().as_secs_f64();
+        check_finite(&self.state, &self.derived)
+    }
+
+    /// Search radii, ring factors and scheme weights of this rank's
+    /// particles, before the density pass.
+    fn prepare_evaluation(&mut self) {
+        let (s, d) = (&mut self.state, &mut self.derived);
+        for (r, &h) in d.search_radius.iter_mut().zip(&s.h) {
+            *r = SKIN * K::support(h);
+        }
+        self.settings.geometry.rings(s, d);
+        self.scheme.weights(s, d, &self.eos);
+    }
+
+    /// After the density pass: the h_max count, the scheme's closure
+    /// (pressure, sound speed, force coefficient) and the viscosity limiter.
+    fn close_density(&mut self) {
+        let (s, d) = (&mut self.state, &mut self.derived);
         let h_max = self.settings.smoothing.h_max;
         if h_max.is_finite() {
-            let held = s.h.iter().filter(|&&h| h >= h_max).count() as u64;
+            let held = self.comm.sum_u64(s.h.iter().filter(|&&h| h >= h_max).count() as u64);
             if held > 0 && self.clamps.h_max == 0 {
                 tracing::warn!(
                     "{held} particles reached h_max = {h_max:e} m at step {}, t = {:.4e} s: they have fewer neighbours than the kernel asks for",
@@ -245,7 +333,6 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             }
             self.clamps.h_max += held;
         }
-        let t = Instant::now();
         self.scheme.close(s, d, &self.eos);
         if !self.scheme.evolves_density() {
             s.rho.copy_from_slice(&d.rho);
@@ -254,11 +341,11 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         (&mut d.av_limiter, &d.div_v, &d.curl_v, &d.sound_speed, &s.h)
             .into_par_iter()
             .for_each(|(l, div, curl, c, h)| *l = av.limiter(*div, *curl, *c, *h));
-        let n = s.len();
-        force::pass::<D, K>(&self.space, &nb, s, d, av, self.scheme.evolves_density(), 0..n);
-        // Lists are rebuilt at every evaluation: free them now, so they are
-        // not held through the kick, the drift and snapshot writing.
-        drop(nb);
+    }
+
+    /// After the force pass: external gravity and the peak pressures.
+    fn finish_forces(&mut self) {
+        let (s, d) = (&mut self.state, &self.derived);
         if let Some(g) = self.settings.gravity {
             s.acc.par_iter_mut().for_each(|a| {
                 for k in 0..D {
@@ -269,19 +356,28 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         (&mut s.peak_pressure, &d.pressure)
             .into_par_iter()
             .for_each(|(peak, p)| *peak = peak.max(*p));
-        self.timings.force += t.elapsed().as_secs_f64();
-        check_finite(s, d)
     }
 
     /// The stable time step and the index of the particle that sets it.
+    /// The index is global (curve order over every rank).
     pub fn stable_dt(&self) -> (f64, usize) {
-        integrate::timestep(
+        let (dt, i) = integrate::timestep(
             &self.state,
             &self.derived,
             self.settings.cfl,
             K::support,
             &self.energy_scale,
-        )
+        );
+        if !self.comm.is_distributed() {
+            return (dt, i);
+        }
+        let dt_all = self.comm.min_f64(dt);
+        let mine = if dt == dt_all && i != usize::MAX {
+            (self.offset + i) as u64
+        } else {
+            u64::MAX
+        };
+        (dt_all, self.comm.min_u64(mine) as usize)
     }
 
     /// One kick–drift–kick step of length `dt`.
@@ -291,11 +387,14 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let half = 0.5 * dt;
         let evolve = self.scheme.evolves_density();
         let vmax = self
-            .state
-            .vel
-            .par_iter()
-            .map(|v| tree::space::dot(v, v))
-            .reduce(|| 0.0, f64::max)
+            .comm
+            .max_f64(
+                self.state
+                    .vel
+                    .par_iter()
+                    .map(|v| tree::space::dot(v, v))
+                    .reduce(|| 0.0, f64::max),
+            )
             .sqrt();
         integrate::kick(&mut self.state, half, evolve);
         integrate::drift(&mut self.state, dt, &self.space);
@@ -308,7 +407,38 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.timings.integration += t.elapsed().as_secs_f64();
         self.time += dt;
         self.step += 1;
-        check_state(&mut self.state, &self.energy_scale, &mut self.clamps)
+        let mut clamps = Clamps::default();
+        let checked = check_state(&mut self.state, &self.energy_scale, &mut clamps);
+        self.clamps.energy += self.comm.sum_u64(clamps.energy);
+        self.clamps.lowest_energy = self.clamps.lowest_energy.min(self.comm.min_f64(clamps.lowest_energy));
+        self.agree(checked)
+    }
+
+    /// One outcome for every rank: the failure at the lowest global index,
+    /// if any rank failed (`Failure::index` is global; `owner_of` it is
+    /// the rank that can describe it).
+    fn agree(&self, outcome: Result<(), Failure>) -> Result<(), Failure> {
+        let mut outcome = outcome.map_err(|f| Failure {
+            index: f.index + self.offset,
+            ..f
+        });
+        if !self.comm.is_distributed() {
+            return outcome;
+        }
+        let mine = outcome.as_ref().err().map_or(u64::MAX, |f| f.index as u64);
+        let first = self.comm.min_u64(mine);
+        if first == u64::MAX {
+            return Ok(());
+        }
+        if outcome.is_ok() || mine != first {
+            outcome = Err(Failure {
+                index: first as usize,
+                quantity: "state",
+                value: f64::NAN,
+                reason: "failed on another rank",
+            });
+        }
+        outcome
     }
 }
 
@@ -319,6 +449,8 @@ fn energy_scales(eos: &[Eos]) -> Vec<f64> {
         .map(|e| e.cold_energy_scale().map_or(0.0, |c2| COLD_ENERGY_FRACTION * c2))
         .collect()
 }
+
+const H_RUNAWAY: &str = "the smoothing length keeps growing (h runaway)";
 
 /// Fraction of c0² by which a cold condensed energy may dip below 0.
 const COLD_ENERGY_FRACTION: f64 = 1e-2;

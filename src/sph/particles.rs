@@ -118,3 +118,141 @@ impl<const D: usize> Derived<D> {
         }
     }
 }
+
+/// A per-particle value that travels between processes as whole 64-bit
+/// words, bit for bit.
+trait Words: Copy {
+    const WORDS: usize;
+    fn put(self, out: &mut Vec<u64>);
+    fn get(w: &[u64]) -> Self;
+}
+
+impl Words for f64 {
+    const WORDS: usize = 1;
+    fn put(self, out: &mut Vec<u64>) {
+        out.push(self.to_bits());
+    }
+    fn get(w: &[u64]) -> Self {
+        f64::from_bits(w[0])
+    }
+}
+
+impl Words for u64 {
+    const WORDS: usize = 1;
+    fn put(self, out: &mut Vec<u64>) {
+        out.push(self);
+    }
+    fn get(w: &[u64]) -> Self {
+        w[0]
+    }
+}
+
+impl Words for u32 {
+    const WORDS: usize = 1;
+    fn put(self, out: &mut Vec<u64>) {
+        out.push(u64::from(self));
+    }
+    fn get(w: &[u64]) -> Self {
+        w[0] as u32
+    }
+}
+
+impl<const D: usize> Words for [f64; D] {
+    const WORDS: usize = D;
+    fn put(self, out: &mut Vec<u64>) {
+        out.extend(self.iter().map(|x| x.to_bits()));
+    }
+    fn get(w: &[u64]) -> Self {
+        std::array::from_fn(|a| f64::from_bits(w[a]))
+    }
+}
+
+/// Whole-particle copies between arrays and word buffers, for the
+/// structures whose every field is per particle: what migration and halo
+/// exchange move.
+macro_rules! particle_records {
+    ($t:ident, $($f:ident),+) => {
+        impl<const D: usize> $t<D> {
+            /// Words per particle in `push_record`.
+            pub fn record_words() -> usize {
+                0 $(+ words_of(&Self::default().$f))+
+            }
+
+            /// Appends particle `i`'s fields to `out`.
+            pub fn push_record(&self, i: usize, out: &mut Vec<u64>) {
+                $(self.$f[i].put(out);)+
+            }
+
+            /// Appends the particles stored in `words` (whole records).
+            pub fn append_records(&mut self, words: &[u64]) {
+                let n = Self::record_words();
+                for r in words.chunks_exact(n) {
+                    let mut at = 0;
+                    $(
+                        let v = Words::get(&r[at..]);
+                        at += words_of(&self.$f);
+                        self.$f.push(v);
+                    )+
+                    debug_assert_eq!(at, n);
+                }
+            }
+
+            /// Appends particles `range` of `other`.
+            pub fn append_range(&mut self, other: &Self, range: std::ops::Range<usize>) {
+                $(self.$f.extend_from_slice(&other.$f[range.clone()]);)+
+            }
+
+            /// Particles `range` as a structure of their own.
+            pub fn select(&self, range: std::ops::Range<usize>) -> Self {
+                let mut out = Self::default();
+                out.append_range(self, range);
+                out
+            }
+        }
+    };
+}
+
+/// Words per element of a field.
+fn words_of<T: Words>(_: &[T]) -> usize {
+    T::WORDS
+}
+
+particle_records!(
+    State,
+    id,
+    body,
+    material,
+    mass,
+    pos,
+    vel,
+    u,
+    rho,
+    h,
+    acc,
+    du,
+    drho,
+    peak_pressure
+);
+
+particle_records!(
+    Derived,
+    vel,
+    u,
+    rho,
+    pressure,
+    sound_speed,
+    weight,
+    rho_sum,
+    weight_sum,
+    grad_h,
+    force_coef,
+    div_v,
+    curl_v,
+    av_limiter,
+    v_signal,
+    search_radius,
+    neighbour_count,
+    ring,
+    ring_dh,
+    hoop
+);

@@ -93,9 +93,21 @@ pub fn bounding_box<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], [f64; D]) {
 /// Origin and inverse cell size of the Morton grid over the bounding box.
 fn key_frame<const D: usize>(pos: &[[f64; D]]) -> ([f64; D], f64) {
     let (lo, hi) = bounding_box(pos);
+    frame(lo, hi)
+}
+
+/// The key origin and inverse cell size for the box `lo..hi`.
+fn frame<const D: usize>(lo: [f64; D], hi: [f64; D]) -> ([f64; D], f64) {
     let extent = (0..D).map(|a| hi[a] - lo[a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     let cells = (1u64 << morton::bits_per_axis(D)) as f64;
     (lo, cells / (extent * (1.0 + 1e-12)))
+}
+
+/// Morton keys of `pos` in the frame of the box `lo..hi` (the bounding box
+/// of every process's particles), as `morton_order` computes them.
+pub fn keys_in_box<const D: usize>(pos: &[[f64; D]], lo: [f64; D], hi: [f64; D]) -> Vec<u64> {
+    let (origin, inv_cell) = frame(lo, hi);
+    pos.par_iter().map(|x| morton::key(x, &origin, inv_cell)).collect()
 }
 
 /// The permutation that sorts positions along the Morton curve (ties broken
@@ -251,6 +263,18 @@ impl<const D: usize> Tree<D> {
         for c in first..first + count {
             self.split(c as usize, level + 1, keys);
         }
+    }
+
+    /// A tree that splits `n` particles by index ranges only, for a
+    /// process that holds none of the positions.
+    pub fn by_count(n: usize) -> Self {
+        let mut tree = Tree::default();
+        if n > 0 {
+            tree.nodes.push(Node::new(0, n as u32));
+            tree.split_by_count(0);
+            tree.index();
+        }
+        tree
     }
 
     fn split_by_count(&mut self, node: usize) {

@@ -1,0 +1,238 @@
+//! The communicator the engine and the I/O layer talk to: one process
+//! (every operation is the identity) or the ranks of an MPI job. Only the
+//! few collectives the engine needs are offered, and every one of them
+//! gives each rank the same result regardless of how many ranks there
+//! are: reductions are min/max/integer sums or exact sums (`ExactSum`),
+//! never floating-point sums in a rank-dependent order. Reductions gather
+//! every rank's value and fold them in rank order, so each rank computes
+//! the same result from the same values.
+
+use super::exact_sum::ExactSum;
+#[cfg(feature = "mpi")]
+use std::sync::Arc;
+
+#[cfg(feature = "mpi")]
+use mpi::{
+    collective::{CommunicatorCollectives, Root},
+    datatype::{Partition, PartitionMut},
+    topology::{Communicator, SimpleCommunicator},
+    Count,
+};
+
+/// A handle on the processes that run one simulation together.
+#[derive(Clone)]
+pub struct Comm {
+    rank: usize,
+    size: usize,
+    #[cfg(feature = "mpi")]
+    world: Option<Arc<SimpleCommunicator>>,
+}
+
+impl std::fmt::Debug for Comm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Comm(rank {} of {})", self.rank, self.size)
+    }
+}
+
+impl Default for Comm {
+    fn default() -> Self {
+        Comm::serial()
+    }
+}
+
+impl Comm {
+    /// One process: no other rank to talk to.
+    pub fn serial() -> Self {
+        Comm {
+            rank: 0,
+            size: 1,
+            #[cfg(feature = "mpi")]
+            world: None,
+        }
+    }
+
+    /// The ranks of an MPI job.
+    #[cfg(feature = "mpi")]
+    pub fn world(world: SimpleCommunicator) -> Self {
+        Comm {
+            rank: world.rank() as usize,
+            size: world.size() as usize,
+            world: Some(Arc::new(world)),
+        }
+    }
+
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Whether this rank speaks for the job (logs, renames, prints).
+    pub fn is_root(&self) -> bool {
+        self.rank == 0
+    }
+
+    pub fn is_distributed(&self) -> bool {
+        self.size > 1
+    }
+
+    #[cfg(feature = "mpi")]
+    fn mpi(&self) -> Option<&SimpleCommunicator> {
+        self.world.as_deref().filter(|_| self.size > 1)
+    }
+
+    /// The MPI communicator, for collective HDF5.
+    #[cfg(feature = "mpi")]
+    pub fn raw(&self) -> Option<&SimpleCommunicator> {
+        self.mpi()
+    }
+
+    /// The largest of every rank's `x`.
+    pub fn max_f64(&self, x: f64) -> f64 {
+        if !self.is_distributed() {
+            return x;
+        }
+        self.all_gather_f64(&[x]).into_iter().fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    pub fn min_f64(&self, x: f64) -> f64 {
+        if !self.is_distributed() {
+            return x;
+        }
+        self.all_gather_f64(&[x]).into_iter().fold(f64::INFINITY, f64::min)
+    }
+
+    pub fn max_u64(&self, x: u64) -> u64 {
+        self.all_gather_u64(&[x]).into_iter().max().unwrap_or(x)
+    }
+
+    pub fn min_u64(&self, x: u64) -> u64 {
+        self.all_gather_u64(&[x]).into_iter().min().unwrap_or(x)
+    }
+
+    pub fn sum_u64(&self, x: u64) -> u64 {
+        self.all_gather_u64(&[x]).into_iter().sum()
+    }
+
+    /// Whether any rank says yes.
+    pub fn any(&self, yes: bool) -> bool {
+        self.max_u64(u64::from(yes)) > 0
+    }
+
+    /// The exact sum of every rank's accumulator, rounded once: the same
+    /// bits as one process summing all the terms.
+    pub fn exact_sum(&self, mut s: ExactSum) -> f64 {
+        if self.size > 1 {
+            let words = s.to_words();
+            let all = self.all_gather_u64(&words);
+            let mut total = ExactSum::default();
+            for part in all.chunks_exact(words.len()) {
+                total.merge(&ExactSum::from_words(part));
+            }
+            s = total;
+        }
+        s.value()
+    }
+
+    /// Every rank's `values` (the same count on every rank), rank by rank.
+    pub fn all_gather_u64(&self, values: &[u64]) -> Vec<u64> {
+        #[cfg(feature = "mpi")]
+        if let Some(w) = self.mpi() {
+            let mut out = vec![0u64; values.len() * self.size];
+            w.all_gather_into(values, &mut out[..]);
+            return out;
+        }
+        values.to_vec()
+    }
+
+    pub fn all_gather_f64(&self, values: &[f64]) -> Vec<f64> {
+        let bits: Vec<u64> = values.iter().map(|x| x.to_bits()).collect();
+        self.all_gather_u64(&bits).into_iter().map(f64::from_bits).collect()
+    }
+
+    /// Σ of `n` over the ranks before this one.
+    pub fn offset(&self, n: u64) -> u64 {
+        self.all_gather_u64(&[n])[..self.rank].iter().sum()
+    }
+
+    /// Sends `send[q]` to rank q and returns what each rank sent here, by
+    /// rank. Words are moved bit for bit.
+    pub fn exchange(&self, send: &[Vec<u64>]) -> Vec<Vec<u64>> {
+        debug_assert_eq!(send.len(), self.size);
+        #[cfg(feature = "mpi")]
+        if let Some(w) = self.mpi() {
+            let counts: Vec<Count> = send.iter().map(|s| count(s.len())).collect();
+            let mut incoming = vec![0 as Count; self.size];
+            w.all_to_all_into(&counts[..], &mut incoming[..]);
+            let displs = |c: &[Count]| -> Vec<Count> {
+                c.iter()
+                    .scan(0 as Count, |at, &n| {
+                        let d = *at;
+                        *at += n;
+                        Some(d)
+                    })
+                    .collect()
+            };
+            let flat: Vec<u64> = send.concat();
+            let mut recv = vec![0u64; incoming.iter().map(|&c| c as usize).sum()];
+            {
+                let sd = displs(&counts);
+                let rd = displs(&incoming);
+                let s = Partition::new(&flat[..], &counts[..], &sd[..]);
+                let mut r = PartitionMut::new(&mut recv[..], &incoming[..], &rd[..]);
+                w.all_to_all_varcount_into(&s, &mut r);
+            }
+            let mut out = Vec::with_capacity(self.size);
+            let mut at = 0;
+            for &c in &incoming {
+                out.push(recv[at..at + c as usize].to_vec());
+                at += c as usize;
+            }
+            return out;
+        }
+        send.to_vec()
+    }
+
+    /// `text` as rank `root` has it, on every rank.
+    pub fn broadcast_text(&self, root: usize, text: &str) -> String {
+        #[cfg(not(feature = "mpi"))]
+        let _ = root;
+        #[cfg(feature = "mpi")]
+        if let Some(w) = self.mpi() {
+            let mut len = text.len() as u64;
+            w.process_at_rank(root as i32).broadcast_into(&mut len);
+            let mut bytes = if self.rank == root {
+                text.as_bytes().to_vec()
+            } else {
+                vec![0u8; len as usize]
+            };
+            w.process_at_rank(root as i32).broadcast_into(&mut bytes[..]);
+            return String::from_utf8_lossy(&bytes).into_owned();
+        }
+        text.to_string()
+    }
+
+    /// Waits for every rank.
+    pub fn barrier(&self) {
+        #[cfg(feature = "mpi")]
+        if let Some(w) = self.mpi() {
+            w.barrier();
+        }
+    }
+
+    /// Ends the whole job at once (every rank), with `code` as the status.
+    pub fn abort(&self, code: i32) -> ! {
+        #[cfg(feature = "mpi")]
+        if let Some(w) = self.mpi() {
+            w.abort(code);
+        }
+        std::process::exit(code)
+    }
+}
+
+#[cfg(feature = "mpi")]
+fn count(n: usize) -> Count {
+    Count::try_from(n).expect("an exchange of more than 2^31 words between two ranks")
+}
