@@ -29,7 +29,8 @@ cargo nextest run --locked --no-fail-fast --failure-output immediate-final --car
 
 if ls tests/mpi_*.rs >/dev/null 2>&1; then
   echo "== MPI tests"
-  if cargo build --locked --release --features mpio; then
+  # Built in the profile the tests use, so nextest reuses it.
+  if cargo build --locked --profile ci --features mpio; then
     cargo nextest run --locked --no-fail-fast --failure-output immediate-final --cargo-profile ci --features mpio -E 'binary_id(/mpi_/)'
   else
     echo "the mpi feature does not build here: MPI tests not run" >&2

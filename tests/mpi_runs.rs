@@ -1,0 +1,330 @@
+//! Distributed runs under `mpirun` (MPICH): P ranks give the serial
+//! run's snapshots bit for bit, a checkpoint written by one rank count
+//! continues on another, particles that cross rank and periodic
+//! boundaries are neither lost nor duplicated, and a rank killed with
+//! SIGKILL ends the job promptly, after which `resume` completes it.
+//! Built only with the `mpi` feature (`scripts/test.sh` runs these).
+#![cfg(feature = "mpi")]
+
+mod common;
+
+use common::{root, text};
+use ejecta::io::{read_snapshot, OwnedColumn, Snapshot};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const EXE: &str = env!("CARGO_BIN_EXE_ejecta");
+
+/// `ejecta ARGS` on `ranks` MPI ranks, one thread each (0: no mpirun).
+fn command(ranks: usize, args: &[&str]) -> Command {
+    let mut c = if ranks == 0 {
+        Command::new(EXE)
+    } else {
+        let mut c = Command::new("mpirun");
+        c.args(["-n", &ranks.to_string(), EXE]);
+        c
+    };
+    c.args(args).args(["--threads", "1"]).current_dir(root());
+    c
+}
+
+fn output(ranks: usize, args: &[&str]) -> Output {
+    command(ranks, args).output().expect("mpirun runs")
+}
+
+/// Runs `workflow` with `sets` on `ranks` ranks into `dir`/out and
+/// `dir`/checkpoints; it must succeed.
+fn run(ranks: usize, workflow: &str, sets: &[&str], dir: &Path) -> PathBuf {
+    let out = dir.join("out");
+    let ck = dir.join("checkpoints");
+    let mut args = vec![
+        "run",
+        "-q",
+        workflow,
+        "--output",
+        out.to_str().unwrap(),
+        "--checkpoint-dir",
+        ck.to_str().unwrap(),
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = output(ranks, &args);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{workflow} on {ranks} ranks failed:\n{}",
+        text(&o)
+    );
+    out
+}
+
+fn snapshot_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with("snapshot_") && n.ends_with(".h5"))
+        .collect();
+    names.sort();
+    names
+}
+
+/// Every dataset and header value of `b` has the bits of `a`'s.
+fn assert_same_snapshot(a: &Snapshot, b: &Snapshot, what: &str) {
+    assert_eq!(a.header.time.to_bits(), b.header.time.to_bits(), "{what}: time");
+    assert_eq!(a.header, b.header, "{what}: header");
+    assert_eq!(a.resolved_config, b.resolved_config, "{what}: configuration");
+    let names = |s: &Snapshot| s.fields.iter().map(|f| f.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(a), names(b), "{what}: fields");
+    for (x, y) in a.fields.iter().zip(&b.fields) {
+        let same = match (&x.column, &y.column) {
+            (OwnedColumn::F64 { data: p, width: w }, OwnedColumn::F64 { data: q, width: v }) => {
+                w == v && p.len() == q.len() && p.iter().zip(q).all(|(s, t)| s.to_bits() == t.to_bits())
+            }
+            (p, q) => p == q,
+        };
+        assert!(same, "{what}: field {} differs", x.name);
+    }
+}
+
+/// Every snapshot in `b` is `a`'s, bit for bit, and none is missing.
+fn assert_same_run(a: &Path, b: &Path, what: &str) {
+    let (na, nb) = (snapshot_names(a), snapshot_names(b));
+    assert!(na.len() >= 2, "{what}: {na:?}");
+    assert_eq!(na, nb, "{what}");
+    for n in &na {
+        let (x, y) = (read_snapshot(&a.join(n)).unwrap(), read_snapshot(&b.join(n)).unwrap());
+        assert_same_snapshot(&x, &y, &format!("{what}, {n}"));
+    }
+}
+
+/// The serial run and runs on 1 to 4 ranks.
+fn ranks_match_serial(workflow: &str, sets: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let serial = run(0, workflow, sets, &dir.path().join("serial"));
+    for ranks in 1..=4 {
+        let out = run(ranks, workflow, sets, &dir.path().join(format!("ranks{ranks}")));
+        assert_same_run(&serial, &out, &format!("{workflow} {sets:?} on {ranks} ranks"));
+    }
+}
+
+const SQUARE: &str = "workflows/verification/square_2d.ej";
+const SHOCKTUBE: &str = "workflows/bench/shocktube_3d.ej";
+
+#[test]
+fn square_2d_disph_is_bitwise_on_1_to_4_ranks() {
+    ranks_match_serial(SQUARE, &["run.end_time=0.15", "output.every=0.05"]);
+}
+
+#[test]
+fn square_2d_ssph_is_bitwise_on_1_to_4_ranks() {
+    ranks_match_serial(
+        SQUARE,
+        &["simulation.scheme=ssph", "run.end_time=0.15", "output.every=0.05"],
+    );
+}
+
+fn small_shocktube(scheme: &str) -> Vec<String> {
+    vec![
+        format!("simulation.scheme={scheme}"),
+        "body.left.lattice.spacing=1/64".into(),
+        "body.right.lattice.spacing=(1/32, 1/64, 1/64)".into(),
+        "simulation.kernel.neighbours=60".into(),
+        "run.end_time=0.03".into(),
+        "output.every=0.015".into(),
+    ]
+}
+
+#[test]
+fn shocktube_3d_ssph_is_bitwise_on_1_to_4_ranks() {
+    let sets = small_shocktube("ssph");
+    ranks_match_serial(SHOCKTUBE, &sets.iter().map(String::as_str).collect::<Vec<_>>());
+}
+
+#[test]
+fn shocktube_3d_disph_is_bitwise_on_1_to_4_ranks() {
+    let sets = small_shocktube("disph");
+    ranks_match_serial(SHOCKTUBE, &sets.iter().map(String::as_str).collect::<Vec<_>>());
+}
+
+/// Resumes the checkpoint `file` on `ranks` ranks into `out`.
+fn resume(ranks: usize, file: &Path, out: &Path, ck: &Path) -> Output {
+    output(
+        ranks,
+        &[
+            "resume",
+            "-q",
+            file.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+            "--checkpoint-dir",
+            ck.to_str().unwrap(),
+        ],
+    )
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
+}
+
+#[test]
+fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_and_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "simulation.scheme=ssph",
+        "run.end_time=0.2",
+        "output.every=0.05",
+        "checkpoint.every_steps=10",
+        "checkpoint.keep=20",
+    ];
+    let serial = run(0, SQUARE, &sets, &dir.path().join("serial"));
+    let three = run(3, SQUARE, &sets, &dir.path().join("three"));
+    assert_same_run(&serial, &three, "3 ranks");
+    let middle = dir.path().join("three/checkpoints/checkpoint_00000020.h5");
+    assert!(middle.exists(), "no checkpoint at step 20");
+    for ranks in [0, 2] {
+        // The snapshots written before step 20 are the resumed run's too.
+        let out = dir.path().join(format!("resumed{ranks}"));
+        copy_dir(&three, &out);
+        for later in snapshot_names(&out).into_iter().skip(2) {
+            std::fs::remove_file(out.join(later)).unwrap();
+        }
+        let o = resume(ranks, &middle, &out, &dir.path().join(format!("ck{ranks}")));
+        assert_eq!(o.status.code(), Some(0), "resume on {ranks} ranks:\n{}", text(&o));
+        assert_same_run(&serial, &out, &format!("resumed on {} ranks", ranks.max(1)));
+    }
+}
+
+#[test]
+fn particles_crossing_ranks_and_periodic_boundaries_are_kept_once() {
+    // Bulk flow across a periodic box: every particle crosses the box twice
+    // along x and once along y, through every rank's domain.
+    let dir = tempfile::tempdir().unwrap();
+    let workflow = "tests/data/workflows/cold_flow_2d.ej";
+    let sets = ["run.end_time=2.0", "output.every=0.5"];
+    let serial = run(0, workflow, &sets, &dir.path().join("serial"));
+    let three = run(3, workflow, &sets, &dir.path().join("three"));
+    for name in snapshot_names(&three) {
+        let s = read_snapshot(&three.join(&name)).unwrap();
+        let ids = s.u64_field("ParticleIDs").unwrap();
+        assert_eq!(ids.len() as u64, s.header.num_part);
+        assert!(
+            ids.iter().enumerate().all(|(k, &id)| id == k as u64),
+            "{name}: the ids are not each particle once"
+        );
+    }
+    assert_same_run(&serial, &three, "bulk flow on 3 ranks");
+}
+
+/// Pids of the rank processes of the job whose command line holds `tag`.
+fn rank_pids(tag: &str) -> Vec<u32> {
+    let mut pids = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(cmd) = std::fs::read(e.path().join("cmdline")) else {
+            continue;
+        };
+        let args: Vec<String> = cmd
+            .split(|&b| b == 0)
+            .map(|a| String::from_utf8_lossy(a).into_owned())
+            .collect();
+        if args.first().is_some_and(|a| a == EXE) && args.iter().any(|a| a.contains(tag)) {
+            pids.push(pid);
+        }
+    }
+    pids
+}
+
+fn checkpoints(dir: &Path) -> usize {
+    std::fs::read_dir(dir).map_or(0, |r| {
+        r.flatten()
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".h5"))
+            .count()
+    })
+}
+
+#[test]
+fn killing_one_rank_ends_the_job_and_resume_completes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "simulation.scheme=ssph",
+        "body.left.lattice.spacing=1/64",
+        "body.right.lattice.spacing=(1/32, 1/64, 1/64)",
+        "run.end_time=0.12",
+        "output.every=0.04",
+        "checkpoint.every_steps=4",
+    ];
+    let serial = run(0, SHOCKTUBE, &sets, &dir.path().join("serial"));
+    let job = dir.path().join("job");
+    let (out, ck) = (job.join("out"), job.join("checkpoints"));
+    let mut args = vec![
+        "run",
+        "-q",
+        SHOCKTUBE,
+        "--output",
+        out.to_str().unwrap(),
+        "--checkpoint-dir",
+        ck.to_str().unwrap(),
+    ];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let mut child: Child = command(3, &args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while checkpoints(&ck) == 0 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the job ended before its first checkpoint"
+        );
+        assert!(Instant::now() < deadline, "no checkpoint within two minutes");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let pids = rank_pids(job.to_str().unwrap());
+    assert_eq!(pids.len(), 3, "rank processes: {pids:?}");
+    let killed = Instant::now();
+    let status = Command::new("kill")
+        .args(["-9", &pids[1].to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let ended = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            killed.elapsed() < Duration::from_secs(20),
+            "the job hangs after a rank died"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(!ended.success(), "the job reported success after losing a rank");
+    assert!(rank_pids(job.to_str().unwrap()).is_empty(), "ranks survive the job");
+    // The job stopped short of the end: resume it on 2 ranks.
+    let last = |d: &Path| {
+        std::fs::read_dir(d)
+            .unwrap()
+            .flatten()
+            .filter_map(|e| {
+                let n = e.file_name().into_string().ok()?;
+                n.strip_prefix("checkpoint_")?.strip_suffix(".h5")?.parse::<u64>().ok()
+            })
+            .max()
+            .unwrap_or(0)
+    };
+    let final_step = last(&dir.path().join("serial/checkpoints"));
+    assert!(last(&ck) < final_step, "the killed job got to its end");
+    let o = resume(2, &ck, &out, &ck);
+    assert_eq!(o.status.code(), Some(0), "resume after the kill:\n{}", text(&o));
+    assert_same_run(&serial, &out, "killed on 3 ranks, resumed on 2");
+}
