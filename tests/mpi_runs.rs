@@ -328,3 +328,67 @@ fn killing_one_rank_ends_the_job_and_resume_completes_it() {
     assert_eq!(o.status.code(), Some(0), "resume after the kill:\n{}", text(&o));
     assert_same_run(&serial, &out, "killed on 3 ranks, resumed on 2");
 }
+
+#[test]
+fn open_boundaries_and_mirror_planes_are_bitwise_on_2_and_3_ranks() {
+    // Noh in 3D on an octant behind three mirror planes, open elsewhere.
+    let dir = tempfile::tempdir().unwrap();
+    let workflow = "tests/data/workflows/noh_3d.ej";
+    let sets = [
+        "body.gas.lattice.spacing=0.025",
+        "run.end_time=0.1",
+        "output.every=0.05",
+    ];
+    let serial = run(0, workflow, &sets, &dir.path().join("serial"));
+    for ranks in [2, 3] {
+        let out = run(ranks, workflow, &sets, &dir.path().join(format!("ranks{ranks}")));
+        assert_same_run(&serial, &out, &format!("noh 3D on {ranks} ranks"));
+    }
+}
+
+/// The last line of a run's error output.
+fn error_line(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr)
+        .lines()
+        .rfind(|l| l.starts_with("error:"))
+        .unwrap_or_default()
+        .to_string()
+}
+
+#[test]
+fn a_failure_on_one_rank_is_reported_as_in_one_process() {
+    // The time step collapses below dt_min at a particle of the last rank
+    // (the hot gas on the right): it describes the particle for the job.
+    let dir = tempfile::tempdir().unwrap();
+    let args = |d: &str| {
+        let out = dir.path().join(d);
+        vec![
+            "run".to_string(),
+            "-q".into(),
+            "workflows/verification/sod_1d.ej".into(),
+            "--set".into(),
+            "run.dt_min=1e-3".into(),
+            "--set".into(),
+            "body.right.pressure=100".into(),
+            "--output".into(),
+            out.join("out").to_str().unwrap().into(),
+            "--checkpoint-dir".into(),
+            out.join("ck").to_str().unwrap().into(),
+        ]
+    };
+    let serial_args = args("serial");
+    let serial = output(0, &serial_args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(serial.status.code(), Some(3), "{}", text(&serial));
+    let line = error_line(&serial);
+    assert!(
+        line.contains("time step collapsed") && line.contains("at particle 795"),
+        "{line}"
+    );
+    let three_args = args("three");
+    let three = output(3, &three_args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(three.status.code(), Some(3), "{}", text(&three));
+    assert_eq!(error_line(&three), line);
+    // Reported once, by the first rank.
+    let count = String::from_utf8_lossy(&three.stderr).matches("error:").count();
+    assert_eq!(count, 1, "{}", text(&three));
+}

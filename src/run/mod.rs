@@ -70,7 +70,10 @@ pub struct RunSummary {
     pub energy_error: f64,
     /// The shortest stable time step of this process's steps.
     pub min_time_step: f64,
+    /// The first rank's timings; `words_sent` summed over ranks.
     pub timings: Timings,
+    /// MPI ranks the run used (1 without MPI).
+    pub ranks: usize,
     pub clamps: simulation::Clamps,
     pub output_dir: PathBuf,
     pub checkpoint_dir: PathBuf,
@@ -503,7 +506,11 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         peak_memory_bytes: peak_memory().map(|m| comm.max_u64(m)),
         energy_error: energy_error(energy0, energy1, &sim),
         min_time_step,
-        timings: sim.timings,
+        timings: Timings {
+            words_sent: comm.sum_u64(sim.timings.words_sent),
+            ..sim.timings
+        },
+        ranks: comm.size(),
         clamps: sim.clamps,
         output_dir: dir.clone(),
         checkpoint_dir: plan.checkpoint_dir.clone(),
@@ -684,6 +691,11 @@ impl RunSummary {
             format!("seconds_per_step_force {:.6}", per_step(t.force)),
             format!("seconds_per_step_integration {:.6}", per_step(t.integration)),
             format!("seconds_per_step_io {:.6}", per_step(t.io)),
+            format!("ranks {}", self.ranks),
+            format!("seconds_per_step_exchange {:.6}", per_step(t.exchange)),
+            format!("seconds_per_step_layout {:.6}", per_step(t.layout)),
+            format!("seconds_per_step_decomposition {:.6}", per_step(t.decomposition)),
+            format!("bytes_exchanged_per_step {:.0}", per_step(8.0 * t.words_sent as f64)),
             format!("checkpoints_written {}", self.checkpoints_written),
             format!(
                 "seconds_per_checkpoint {:.6}",

@@ -51,6 +51,10 @@ pub struct Timings {
     pub exchange: f64,
     /// Decomposition: the distributed sort, migration and rebalancing.
     pub decomposition: f64,
+    /// Copying this rank's particles into and out of the layout it shares
+    /// with its halo in the global order (the price of rank-independent
+    /// neighbour lists); part of `exchange`.
+    pub layout: f64,
     /// Words (8 bytes) this rank sent to other ranks.
     pub words_sent: u64,
 }
@@ -87,6 +91,9 @@ pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
     /// and the number of particles on all ranks.
     pub offset: usize,
     pub total: usize,
+    /// On several ranks: each particle's Morton key at the last sort, by
+    /// which the global order is sorted; local trees are built from them.
+    sort_keys: Vec<u64>,
     kernel: PhantomData<K>,
 }
 
@@ -121,6 +128,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             comm,
             offset: 0,
             total,
+            sort_keys: Vec::new(),
             kernel: PhantomData,
         };
         sim.sort_if_needed();
@@ -180,6 +188,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             comm,
             offset: 0,
             total: n,
+            sort_keys: Vec::new(),
             kernel: PhantomData,
         };
         if sim.comm.is_distributed() {

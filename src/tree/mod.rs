@@ -127,7 +127,22 @@ pub fn morton_order<const D: usize>(pos: &[[f64; D]], ids: &[u64]) -> Vec<u32> {
 impl<const D: usize> Tree<D> {
     /// Builds the topology from the keys of `pos` (already in Morton order).
     pub fn build(pos: &[[f64; D]]) -> Self {
-        let n = pos.len();
+        if pos.is_empty() {
+            return Tree::default();
+        }
+        // Recompute keys over the current bounding box; ranges of equal key
+        // prefix are contiguous because the array is sorted by them.
+        let (lo, inv_cell) = key_frame(pos);
+        let keys: Vec<u64> = pos.par_iter().map(|x| morton::key(x, &lo, inv_cell)).collect();
+        Tree::from_keys(&keys)
+    }
+
+    /// Builds the topology from Morton keys, one per particle: by key
+    /// prefix where they are sorted, by index ranges otherwise (positions
+    /// that moved since the sort; the tree stays valid, bounds come from
+    /// `refresh`).
+    pub fn from_keys(keys: &[u64]) -> Self {
+        let n = keys.len();
         let mut tree = Tree {
             nodes: Vec::with_capacity(2 * n / LEAF_SIZE + 8),
             leaves: Vec::new(),
@@ -136,17 +151,11 @@ impl<const D: usize> Tree<D> {
         if n == 0 {
             return tree;
         }
-        // Recompute keys over the current bounding box; ranges of equal key
-        // prefix are contiguous because the array is sorted by them.
-        let (lo, inv_cell) = key_frame(pos);
-        let keys: Vec<u64> = pos.par_iter().map(|x| morton::key(x, &lo, inv_cell)).collect();
         let sorted = keys.windows(2).all(|w| w[0] <= w[1]);
         tree.nodes.push(Node::new(0, n as u32));
         if sorted {
-            tree.split(0, 0, &keys);
+            tree.split(0, 0, keys);
         } else {
-            // Positions moved since the sort: split by index ranges instead,
-            // which keeps the tree valid (bounds are recomputed anyway).
             tree.split_by_count(0);
         }
         tree.index();
@@ -355,6 +364,18 @@ impl<const D: usize> Tree<D> {
     /// particles themselves, then the mirror images, image by image (see
     /// [`entry`]).
     pub fn neighbours(&self, space: &Space<D>, pos: &[[f64; D]], radius: &[f64]) -> Neighbours {
+        self.neighbours_of(space, pos, radius, 0..pos.len())
+    }
+
+    /// `neighbours` for the particles in `active` only; the others get
+    /// empty lists (they are a halo whose lists another process builds).
+    pub fn neighbours_of(
+        &self,
+        space: &Space<D>,
+        pos: &[[f64; D]],
+        radius: &[f64],
+        active: std::ops::Range<usize>,
+    ) -> Neighbours {
         let fast = self.images_are_uniform(space);
         let images: Vec<u32> = std::iter::once(0).chain(space.images()).collect();
         let rows: Vec<GroupLists> = self
@@ -362,6 +383,10 @@ impl<const D: usize> Tree<D> {
             .par_iter()
             .map_init(Vec::new, |candidates: &mut Vec<Vec<(u32, [f64; D])>>, &l| {
                 let leaf = &self.nodes[l as usize];
+                let (start, end) = (leaf.start as usize, leaf.end as usize);
+                if end <= active.start || start >= active.end {
+                    return (vec![(0, 0); end - start], Vec::new());
+                }
                 // Images are found by reflecting the group instead of the
                 // tree: |x_i − R(x_j)| = |R(x_i) − x_j|.
                 candidates.resize_with(images.len(), Vec::new);
@@ -372,8 +397,12 @@ impl<const D: usize> Tree<D> {
                 }
                 let mut spans = Vec::with_capacity((leaf.end - leaf.start) as usize);
                 let mut list = Vec::new();
-                for i in leaf.start as usize..leaf.end as usize {
+                for i in start..end {
                     let before = list.len();
+                    if !active.contains(&i) {
+                        spans.push((before as u32, before as u32));
+                        continue;
+                    }
                     let ri = radius[i];
                     for (found, &image) in candidates.iter().zip(&images) {
                         let xi = space.image(&pos[i], image);

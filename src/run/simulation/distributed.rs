@@ -21,6 +21,10 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     pub(super) fn keep_share(&mut self) {
         let (r, p, n) = (self.comm.rank(), self.comm.size(), self.total);
         let range = n * r / p..n * (r + 1) / p;
+        // The keys of the sort the stored order came from (after a restore,
+        // of the positions since, which may be unsorted).
+        let (lo, hi) = bounding_box(&self.state.pos);
+        self.sort_keys = keys_in_box(&self.state.pos[range.clone()], lo, hi);
         self.state = self.state.select(range.clone());
         if self.derived.v_signal.len() == n {
             self.derived = self.derived.select(range.clone());
@@ -102,28 +106,43 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
                 (middle * p / total).min(p - 1) as usize
             })
             .collect();
-        self.send_to(&dest, &[]);
+        let keys = std::mem::take(&mut self.sort_keys);
+        self.sort_keys = self.send_to(&dest, &keys);
     }
 
     /// Sends particle i to rank `dest[i]` (with `extra[i]` when given);
-    /// what arrives is laid out by source rank, in each source's order.
-    /// Returns the extras that arrived.
+    /// `dest` is non-decreasing, so what arrives, laid out by source rank,
+    /// stays in the global order. The particles that stay are copied, not
+    /// packed. Returns the extras that arrived.
     fn send_to(&mut self, dest: &[usize], extra: &[u64]) -> Vec<u64> {
-        let words = State::<D>::record_words() + usize::from(!extra.is_empty());
+        debug_assert!(dest.windows(2).all(|w| w[0] <= w[1]));
+        let me = self.comm.rank();
+        let sw = State::<D>::record_words();
+        let words = sw + usize::from(!extra.is_empty());
+        let stay = dest.partition_point(|&q| q < me)..dest.partition_point(|&q| q <= me);
         let mut out = vec![Vec::new(); self.comm.size()];
         for (i, &q) in dest.iter().enumerate() {
-            self.state.push_record(i, &mut out[q]);
-            if let Some(&e) = extra.get(i) {
-                out[q].push(e);
+            if q != me {
+                self.state.push_record(i, &mut out[q]);
+                if let Some(&e) = extra.get(i) {
+                    out[q].push(e);
+                }
             }
         }
         self.count_sent(&out);
         let mut state = State::default();
         let mut extras = Vec::new();
-        for words_from in self.comm.exchange(&out) {
+        for (q, words_from) in self.comm.exchange(&out).into_iter().enumerate() {
+            if q == me {
+                state.append_range(&self.state, stay.clone());
+                if !extra.is_empty() {
+                    extras.extend_from_slice(&extra[stay.clone()]);
+                }
+                continue;
+            }
             for r in words_from.chunks_exact(words) {
-                state.append_records(&r[..State::<D>::record_words()]);
-                extras.extend_from_slice(&r[State::<D>::record_words()..]);
+                state.append_records(&r[..sw]);
+                extras.extend_from_slice(&r[sw..]);
             }
         }
         self.state = state;
@@ -186,6 +205,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let order: Vec<u32> = keyed.iter().map(|k| k.2).collect();
         self.state.permute(&order);
         let cost: Vec<u64> = order.iter().map(|&i| cost[i as usize]).collect();
+        self.sort_keys = keyed.iter().map(|k| k.0).collect();
         let loads = self.comm.all_gather_u64(&[cost.iter().sum()]);
         self.balance(&cost, &loads);
         self.moved_since_sort = 0.0;
@@ -218,7 +238,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         mine.push(rmax);
         let width = mine.len();
         let domains = self.comm.all_gather_f64(&mine);
-        let mut tree = Tree::build(&s.pos);
+        let mut tree = Tree::from_keys(&self.sort_keys);
         tree.refresh(&s.pos, &d.search_radius);
         (0..self.comm.size())
             .map(|q| {
@@ -234,36 +254,53 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     }
 
     /// This rank's particles with the halo's current records, in the
-    /// global order, and where its own particles start.
-    fn with_halo(&mut self, halo: &[Vec<u32>]) -> (State<D>, Derived<D>, usize) {
+    /// global order, where its own particles start, and the sort keys.
+    fn with_halo(&mut self, halo: &[Vec<u32>]) -> (State<D>, Derived<D>, usize, Vec<u64>) {
         let (sw, dw) = (State::<D>::record_words(), Derived::<D>::record_words());
         let out: Vec<Vec<u64>> = halo
             .iter()
             .map(|list| {
-                let mut w = Vec::with_capacity(list.len() * (sw + dw));
+                let mut w = Vec::with_capacity(list.len() * (sw + dw + 1));
                 for &i in list {
                     self.state.push_record(i as usize, &mut w);
                     self.derived.push_record(i as usize, &mut w);
+                    w.push(self.sort_keys[i as usize]);
                 }
                 w
             })
             .collect();
         self.count_sent(&out);
         let (mut s, mut d) = (State::default(), Derived::default());
+        let mut keys = Vec::new();
         let mut at = 0;
         for (q, words) in self.comm.exchange(&out).iter().enumerate() {
             if q == self.comm.rank() {
+                let t = Instant::now();
                 at = s.len();
                 s.append_range(&self.state, 0..self.state.len());
                 d.append_range(&self.derived, 0..self.state.len());
+                keys.extend_from_slice(&self.sort_keys);
+                self.timings.layout += t.elapsed().as_secs_f64();
                 continue;
             }
-            for r in words.chunks_exact(sw + dw) {
+            for r in words.chunks_exact(sw + dw + 1) {
                 s.append_records(&r[..sw]);
-                d.append_records(&r[sw..]);
+                d.append_records(&r[sw..sw + dw]);
+                keys.push(r[sw + dw]);
             }
         }
-        (s, d, at)
+        (s, d, at, keys)
+    }
+
+    /// This rank's particles back out of the layout shared with the halo.
+    fn take_own(&mut self, s: &State<D>, d: &Derived<D>, at: usize) {
+        let t = Instant::now();
+        let own = at..at + self.state.len();
+        self.state = s.select(own.clone());
+        self.derived = d.select(own);
+        let spent = t.elapsed().as_secs_f64();
+        self.timings.layout += spent;
+        self.timings.exchange += spent;
     }
 
     /// `evaluate` on several ranks: the same passes, each on this rank's
@@ -276,14 +313,16 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let (halo, nb, at) = loop {
             let t = Instant::now();
             let halo = self.select_halo();
-            let (mut s, mut d, at) = self.with_halo(&halo);
+            let (mut s, mut d, at, keys) = self.with_halo(&halo);
             let t1 = Instant::now();
             self.timings.exchange += (t1 - t).as_secs_f64();
-            let mut tree = Tree::build(&s.pos);
+            // The serial run's tree is built from the keys of the last sort
+            // too: local trees are as compact as its.
+            let mut tree = Tree::from_keys(&keys);
             tree.refresh(&s.pos, &d.search_radius);
             let t2 = Instant::now();
             self.timings.tree += (t2 - t1).as_secs_f64();
-            let nb = tree.neighbours(&self.space, &s.pos, &d.search_radius);
+            let nb = tree.neighbours_of(&self.space, &s.pos, &d.search_radius, at..at + n);
             let t3 = Instant::now();
             self.timings.neighbours += (t3 - t2).as_secs_f64();
             let outcome = density::pass::<D, K>(
@@ -295,11 +334,10 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
                 axisymmetric,
                 at..at + n,
             );
+            self.timings.density += t3.elapsed().as_secs_f64();
             // The pass's h and sums are kept even when it must be redone,
             // as in one process: the retry starts from them.
-            self.state = s.select(at..at + n);
-            self.derived = d.select(at..at + n);
-            self.timings.density += t3.elapsed().as_secs_f64();
+            self.take_own(&s, &d, at);
             let overflow = match outcome {
                 Err(f) => {
                     self.agree(Err(Failure {
@@ -339,7 +377,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.close_density();
         self.timings.force += t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let (mut s, mut d, at2) = self.with_halo(&halo);
+        let (mut s, mut d, at2, _) = self.with_halo(&halo);
         debug_assert_eq!(at, at2);
         let t1 = Instant::now();
         self.timings.exchange += (t1 - t).as_secs_f64();
@@ -354,8 +392,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             at..at + n,
         );
         drop(nb);
-        self.state = s.select(at..at + n);
-        self.derived = d.select(at..at + n);
+        self.take_own(&s, &d, at);
         self.finish_forces();
         self.timings.force += t1.elapsed().as_secs_f64();
         self.agree(check_finite(&self.state, &self.derived))
