@@ -50,7 +50,7 @@ report() { # name label reference
   fi
 }
 
-echo "== $(nproc) cores; $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); $(mpirun --version | head -1)"
+echo "== $(nproc) cores; $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); MPICH $(mpirun --version | awk "/Version:/ { print \$2; exit }")"
 echo "== 3D benchmark, 24 576 particles"
 run base_1x2 1 2
 run base_2x1 2 1

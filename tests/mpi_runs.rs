@@ -173,7 +173,7 @@ fn copy_dir(from: &Path, to: &Path) {
 }
 
 #[test]
-fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_and_2() {
+fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_2_and_4() {
     let dir = tempfile::tempdir().unwrap();
     let sets = [
         "simulation.scheme=ssph",
@@ -187,7 +187,7 @@ fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_and_2() {
     assert_same_run(&serial, &three, "3 ranks");
     let middle = dir.path().join("three/checkpoints/checkpoint_00000020.h5");
     assert!(middle.exists(), "no checkpoint at step 20");
-    for ranks in [0, 2] {
+    for ranks in [0, 2, 4] {
         // The snapshots written before step 20 are the resumed run's too.
         let out = dir.path().join(format!("resumed{ranks}"));
         copy_dir(&three, &out);

@@ -256,3 +256,62 @@ particle_records!(
     ring_dh,
     hoop
 );
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_carry_every_field_bit_for_bit() {
+        let n = 5;
+        let f = |i: usize, k: f64| f64::from_bits((k + i as f64).to_bits() ^ 1);
+        let mut s = State::<3> {
+            id: (0..n as u64).map(|i| 100 + i).collect(),
+            body: (0..n as u32).collect(),
+            material: (0..n as u32).map(|i| i % 2).collect(),
+            ..State::default()
+        };
+        for i in 0..n {
+            s.mass.push(f(i, 1.0));
+            s.pos.push([f(i, 2.0), -0.0, f64::MIN_POSITIVE]);
+            s.vel.push([f(i, 3.0), f(i, 4.0), f(i, 5.0)]);
+            s.u.push(f(i, 6.0));
+            s.rho.push(f(i, 7.0));
+            s.h.push(f(i, 8.0));
+            s.acc.push([f(i, 9.0), 1e300, -1e-300]);
+            s.du.push(f(i, 10.0));
+            s.drho.push(f(i, 11.0));
+            s.peak_pressure.push(f(i, 12.0));
+        }
+        let mut d = Derived::<3>::default();
+        d.resize(n);
+        for i in 0..n {
+            d.pressure[i] = f(i, 13.0);
+            d.neighbour_count[i] = 40 + i as u32;
+            d.hoop[i] = f(i, 14.0);
+        }
+        let mut words = Vec::new();
+        for i in [1, 3, 4] {
+            s.push_record(i, &mut words);
+        }
+        assert_eq!(words.len(), 3 * State::<3>::record_words());
+        let mut back = State::default();
+        back.append_records(&words);
+        let expect = State {
+            id: vec![101, 103, 104],
+            ..s.select(1..2)
+        };
+        assert_eq!(back.select(0..1), expect.select(0..1));
+        assert_eq!(back.len(), 3);
+        assert_eq!(back.pos[2][1].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(back.select(2..3), s.select(4..5));
+        let mut dw = Vec::new();
+        d.push_record(2, &mut dw);
+        let mut dback = Derived::<3>::default();
+        dback.append_records(&dw);
+        assert_eq!(dback.neighbour_count, [42]);
+        assert_eq!(dback.pressure[0].to_bits(), d.pressure[2].to_bits());
+        assert_eq!(dback.hoop[0].to_bits(), d.hoop[2].to_bits());
+        assert_eq!(dw.len(), Derived::<3>::record_words());
+    }
+}
