@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{root, text};
+use common::{root, snapshot_files, text};
 use ejecta::io::{read_snapshot, OwnedColumn, Snapshot};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -33,41 +33,35 @@ fn output(ranks: usize, args: &[&str]) -> Output {
     command(ranks, args).output().expect("mpirun runs")
 }
 
+/// `run -q WORKFLOW --set ...` into `dir`/out and `dir`/checkpoints.
+fn run_args(workflow: &str, sets: &[&str], dir: &Path) -> Vec<String> {
+    let mut args: Vec<String> = vec!["run".into(), "-q".into(), workflow.into()];
+    for (flag, sub) in [("--output", "out"), ("--checkpoint-dir", "checkpoints")] {
+        args.push(flag.into());
+        args.push(dir.join(sub).to_str().unwrap().into());
+    }
+    for s in sets {
+        args.push("--set".into());
+        args.push(s.to_string());
+    }
+    args
+}
+
+fn strs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
+}
+
 /// Runs `workflow` with `sets` on `ranks` ranks into `dir`/out and
 /// `dir`/checkpoints; it must succeed.
 fn run(ranks: usize, workflow: &str, sets: &[&str], dir: &Path) -> PathBuf {
-    let out = dir.join("out");
-    let ck = dir.join("checkpoints");
-    let mut args = vec![
-        "run",
-        "-q",
-        workflow,
-        "--output",
-        out.to_str().unwrap(),
-        "--checkpoint-dir",
-        ck.to_str().unwrap(),
-    ];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    let o = output(ranks, &args);
+    let o = output(ranks, &strs(&run_args(workflow, sets, dir)));
     assert_eq!(
         o.status.code(),
         Some(0),
         "{workflow} on {ranks} ranks failed:\n{}",
         text(&o)
     );
-    out
-}
-
-fn snapshot_names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.starts_with("snapshot_") && n.ends_with(".h5"))
-        .collect();
-    names.sort();
-    names
+    dir.join("out")
 }
 
 /// Every dataset and header value of `b` has the bits of `a`'s.
@@ -90,7 +84,7 @@ fn assert_same_snapshot(a: &Snapshot, b: &Snapshot, what: &str) {
 
 /// Every snapshot in `b` is `a`'s, bit for bit, and none is missing.
 fn assert_same_run(a: &Path, b: &Path, what: &str) {
-    let (na, nb) = (snapshot_names(a), snapshot_names(b));
+    let (na, nb) = (snapshot_files(a), snapshot_files(b));
     assert!(na.len() >= 2, "{what}: {na:?}");
     assert_eq!(na, nb, "{what}");
     for n in &na {
@@ -191,7 +185,7 @@ fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_2_and_4() {
         // The snapshots written before step 20 are the resumed run's too.
         let out = dir.path().join(format!("resumed{ranks}"));
         copy_dir(&three, &out);
-        for later in snapshot_names(&out).into_iter().skip(2) {
+        for later in snapshot_files(&out).into_iter().skip(2) {
             std::fs::remove_file(out.join(later)).unwrap();
         }
         let o = resume(ranks, &middle, &out, &dir.path().join(format!("ck{ranks}")));
@@ -209,7 +203,7 @@ fn particles_crossing_ranks_and_periodic_boundaries_are_kept_once() {
     let sets = ["run.end_time=2.0", "output.every=0.5"];
     let serial = run(0, workflow, &sets, &dir.path().join("serial"));
     let three = run(3, workflow, &sets, &dir.path().join("three"));
-    for name in snapshot_names(&three) {
+    for name in snapshot_files(&three) {
         let s = read_snapshot(&three.join(&name)).unwrap();
         let ids = s.u64_field("ParticleIDs").unwrap();
         assert_eq!(ids.len() as u64, s.header.num_part);
@@ -264,19 +258,8 @@ fn killing_one_rank_ends_the_job_and_resume_completes_it() {
     let serial = run(0, SHOCKTUBE, &sets, &dir.path().join("serial"));
     let job = dir.path().join("job");
     let (out, ck) = (job.join("out"), job.join("checkpoints"));
-    let mut args = vec![
-        "run",
-        "-q",
-        SHOCKTUBE,
-        "--output",
-        out.to_str().unwrap(),
-        "--checkpoint-dir",
-        ck.to_str().unwrap(),
-    ];
-    for s in &sets {
-        args.extend(["--set", s]);
-    }
-    let mut child: Child = command(3, &args)
+    let args = run_args(SHOCKTUBE, &sets, &job);
+    let mut child: Child = command(3, &strs(&args))
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -361,31 +344,20 @@ fn a_failure_on_one_rank_is_reported_as_in_one_process() {
     // (the hot gas on the right): it describes the particle for the job.
     let dir = tempfile::tempdir().unwrap();
     let args = |d: &str| {
-        let out = dir.path().join(d);
-        vec![
-            "run".to_string(),
-            "-q".into(),
-            "workflows/verification/sod_1d.ej".into(),
-            "--set".into(),
-            "run.dt_min=1e-3".into(),
-            "--set".into(),
-            "body.right.pressure=100".into(),
-            "--output".into(),
-            out.join("out").to_str().unwrap().into(),
-            "--checkpoint-dir".into(),
-            out.join("ck").to_str().unwrap().into(),
-        ]
+        run_args(
+            "workflows/verification/sod_1d.ej",
+            &["run.dt_min=1e-3", "body.right.pressure=100"],
+            &dir.path().join(d),
+        )
     };
-    let serial_args = args("serial");
-    let serial = output(0, &serial_args.iter().map(String::as_str).collect::<Vec<_>>());
+    let serial = output(0, &strs(&args("serial")));
     assert_eq!(serial.status.code(), Some(3), "{}", text(&serial));
     let line = error_line(&serial);
     assert!(
         line.contains("time step collapsed") && line.contains("at particle 795"),
         "{line}"
     );
-    let three_args = args("three");
-    let three = output(3, &three_args.iter().map(String::as_str).collect::<Vec<_>>());
+    let three = output(3, &strs(&args("three")));
     assert_eq!(three.status.code(), Some(3), "{}", text(&three));
     assert_eq!(error_line(&three), line);
     // Reported once, by the first rank.

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{ejecta, text};
+use common::{ejecta, snapshot_files, text};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -153,16 +153,6 @@ fn signal(child: &Child, name: &str, times: usize, gap: &str) {
 fn finish(child: Child) -> (ExitStatus, String) {
     let o = child.wait_with_output().unwrap();
     (o.status, String::from_utf8_lossy(&o.stderr).into_owned())
-}
-
-fn snapshot_files(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.starts_with("snapshot_") && n.ends_with(".h5"))
-        .collect();
-    names.sort();
-    names
 }
 
 /// Every snapshot of `b` is byte for byte that of `a`, and none is missing.

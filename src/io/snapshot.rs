@@ -220,19 +220,15 @@ pub fn write_shared_snapshot(
     comm: &Comm,
 ) -> Result<(), IoError> {
     let fail = |kind| IoError::new(Action::WriteSnapshot, path, kind);
-    let rows = comm.sum_u64(
-        fields
-            .first()
-            .map_or(0, |f| (f.column.len() / f.column.width().max(1)) as u64),
-    );
-    let checked = if rows == header.num_part || fields.is_empty() {
-        validate(
-            header,
-            fields,
-            fields
-                .first()
-                .map_or(header.num_part as usize, |f| f.column.len() / f.column.width().max(1)),
-        )
+    // On one process every field has `num_part` rows; on several, the
+    // ranks' rows of the first field must add up to it.
+    let own = match fields.first() {
+        Some(f) if comm.is_distributed() => f.column.len() / f.column.width().max(1),
+        _ => header.num_part as usize,
+    };
+    let rows = comm.sum_u64(own as u64);
+    let checked = if rows == header.num_part {
+        validate(header, fields, own)
     } else {
         Err(format!("the ranks hold {rows} rows for {} particles", header.num_part))
     };

@@ -75,6 +75,17 @@ pub fn column(s: &Snapshot, name: &str, axis: usize) -> Vec<f64> {
     f64s(s, name).chunks(3).map(|c| c[axis]).collect()
 }
 
+/// The snapshot file names in `dir`, sorted.
+pub fn snapshot_files(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("output exists")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with("snapshot_") && n.ends_with(".h5"))
+        .collect();
+    names.sort();
+    names
+}
+
 pub fn snapshots(dir: &Path) -> usize {
     std::fs::read_dir(dir)
         .expect("output exists")
