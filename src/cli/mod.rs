@@ -387,7 +387,6 @@ fn execute(
     args: &RunArgs,
     go: impl FnOnce(&crate::run::RunOptions) -> Result<crate::run::RunSummary, crate::run::RunError>,
 ) -> u8 {
-    use crate::run::RunError;
     if args.threads == Some(0) {
         eprintln!("error: --threads must be at least 1");
         return exit::USAGE;
@@ -419,14 +418,16 @@ fn execute(
         comm: comm.clone(),
     };
     let outcome = go(&options);
-    if !root {
-        return match outcome {
-            Ok(s) if s.stopped.is_some() => exit::STOPPED,
-            Ok(_) => exit::SUCCESS,
-            Err(RunError::Invalid(_) | RunError::OutputInUse(_) | RunError::Resume(_)) => exit::INVALID_INPUT,
-            Err(_) => exit::RUN_FAILED,
-        };
-    }
+    let code = if root { report_run(args, outcome) } else { exit::SUCCESS };
+    // The job's status is the first rank's, on every rank.
+    comm.broadcast_text(0, &code.to_string())
+        .parse()
+        .unwrap_or(exit::RUN_FAILED)
+}
+
+/// Prints what a run or resume did and maps it to an exit code.
+fn report_run(args: &RunArgs, outcome: Result<crate::run::RunSummary, crate::run::RunError>) -> u8 {
+    use crate::run::RunError;
     match outcome {
         Ok(summary) => {
             out(&format!(

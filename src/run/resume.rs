@@ -6,6 +6,7 @@ use super::checkpoints::{self, LineageEntry};
 use super::RunError;
 use crate::config::Config;
 use crate::io::Checkpoint;
+use crate::parallel::comm::Comm;
 use crate::workflow::{self, LoadError, Workflow};
 use std::path::{Path, PathBuf};
 
@@ -65,10 +66,11 @@ fn load(name: &str, ck: &Checkpoint, overrides: &[String]) -> Result<Workflow, R
 }
 
 /// Finds the checkpoint to continue from, sets damaged and superseded files
-/// aside, and returns the workflow to continue with.
-pub fn prepare(target: &Path, sets: &[String]) -> Result<(Workflow, Resumed), RunError> {
+/// aside, and returns the workflow to continue with. On several ranks every
+/// rank reads, and the first one renames.
+pub fn prepare(target: &Path, sets: &[String], comm: &Comm) -> Result<(Workflow, Resumed), RunError> {
     let found = checkpoints::newest_good(target).map_err(RunError::Resume)?;
-    for (path, why) in &found.damaged {
+    for (path, why) in found.damaged.iter().filter(|_| comm.is_root()) {
         match checkpoints::set_aside(path, "damaged") {
             Ok(to) => tracing::warn!("{why}; set aside as {} and falling back", to.display()),
             Err(e) => tracing::warn!("{why}; falling back (cannot rename it: {e})"),
@@ -125,7 +127,7 @@ pub fn prepare(target: &Path, sets: &[String]) -> Result<(Workflow, Resumed), Ru
     // Newer checkpoints belong to a future this resume replaces.
     let step = ck.u64("Step").map_err(resume_err)?;
     for (s, newer) in checkpoints::list(&dir) {
-        if s > step {
+        if s > step && comm.is_root() {
             match checkpoints::set_aside(&newer, "superseded") {
                 Ok(to) => tracing::warn!(
                     "{} is newer than the checkpoint resumed; set aside as {}",

@@ -193,6 +193,9 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             .filter(|&c| c != (u64::MAX, u64::MAX))
             .collect();
         pairs.sort_unstable();
+        if pairs.is_empty() {
+            return;
+        }
         let p = self.comm.size();
         let splitters: Vec<(u64, u64)> = (1..p).map(|q| pairs[q * pairs.len() / p]).collect();
         let dest: Vec<usize> = keyed
