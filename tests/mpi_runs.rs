@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{root, snapshot_files, text};
+use common::{copy_dir, flip_byte, root, snapshot_files, text};
 use ejecta::io::{read_snapshot, OwnedColumn, Snapshot};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -158,14 +158,6 @@ fn resume(ranks: usize, file: &Path, out: &Path, ck: &Path) -> Output {
     )
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-    }
-}
-
 #[test]
 fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_2_and_4() {
     let dir = tempfile::tempdir().unwrap();
@@ -192,6 +184,54 @@ fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_2_and_4() {
         assert_eq!(o.status.code(), Some(0), "resume on {ranks} ranks:\n{}", text(&o));
         assert_same_run(&serial, &out, &format!("resumed on {} ranks", ranks.max(1)));
     }
+}
+
+#[test]
+fn a_checkpoint_damaged_in_the_last_ranks_share_is_detected_on_3_ranks() {
+    // Each rank reads and checks only its share of every dataset, so a
+    // flipped byte near the end of one is seen by the last rank alone and
+    // must still stop every rank from continuing from that file.
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "run.end_time=0.2",
+        "output.every=0.05",
+        "checkpoint.every_steps=10",
+        "checkpoint.keep=20",
+    ];
+    let serial = run(0, SQUARE, &sets, &dir.path().join("serial"));
+    let three = run(3, SQUARE, &sets, &dir.path().join("three"));
+    let ck = dir.path().join("three/checkpoints");
+    let victim = ck.join("checkpoint_00000030.h5");
+    let (offset, size) = {
+        let f = hdf5::File::open(&victim).unwrap();
+        let ds = f.dataset("Particles/Velocities").unwrap();
+        (ds.offset().unwrap(), ds.storage_size())
+    };
+    flip_byte(&victim, offset + size - 20);
+    for later in ["checkpoint_00000040.h5", "checkpoint_00000048.h5"] {
+        std::fs::remove_file(ck.join(later)).unwrap();
+    }
+    let out = dir.path().join("resumed");
+    copy_dir(&three, &out);
+    for later in snapshot_files(&out).into_iter().skip(2) {
+        std::fs::remove_file(out.join(later)).unwrap();
+    }
+    let o = output(
+        3,
+        &["resume", "-q", ck.to_str().unwrap(), "--output", out.to_str().unwrap()],
+    );
+    let report = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{report}");
+    assert!(
+        report.contains("Velocities fails its checksum") && report.contains("falling back"),
+        "{report}"
+    );
+    assert!(ck.join("checkpoint_00000030.h5.damaged").exists());
+    assert_same_run(
+        &serial,
+        &out,
+        "resumed on 3 ranks from the checkpoint before the damaged one",
+    );
 }
 
 #[test]

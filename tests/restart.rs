@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{ejecta, snapshot_files, text};
+use common::{copy_dir, ejecta, flip_byte, snapshot_files, text};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -301,26 +301,6 @@ fn a_second_sigint_aborts_at_once_and_leaves_good_checkpoints() {
         let path = scene.checkpoints.join(format!("checkpoint_{step:08}.h5"));
         let o = ejecta(&["inspect", path.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    }
-}
-
-fn flip_byte(path: &Path, offset: u64) {
-    use std::io::{Read, Seek, SeekFrom, Write};
-    let mut f = std::fs::OpenOptions::new().read(true).write(true).open(path).unwrap();
-    f.seek(SeekFrom::Start(offset)).unwrap();
-    let mut b = [0u8; 1];
-    f.read_exact(&mut b).unwrap();
-    f.seek(SeekFrom::Start(offset)).unwrap();
-    f.write_all(&[b[0] ^ 0x40]).unwrap();
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        if e.file_type().unwrap().is_file() {
-            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-        }
     }
 }
 

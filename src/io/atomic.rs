@@ -102,15 +102,15 @@ where
 }
 
 /// Every rank's outcome made one: the error of the lowest failing rank,
-/// in its words, on every rank.
-pub(crate) fn agree(comm: &Comm, outcome: Result<(), IoErrorKind>) -> Result<(), IoErrorKind> {
+/// in its words, on every rank; what succeeded otherwise.
+pub(crate) fn agree<T>(comm: &Comm, outcome: Result<T, IoErrorKind>) -> Result<T, IoErrorKind> {
     if !comm.is_distributed() {
         return outcome;
     }
     let me = comm.rank() as u64;
     let first = comm.min_u64(if outcome.is_err() { me } else { u64::MAX });
     if first == u64::MAX {
-        return Ok(());
+        return outcome;
     }
     let text = match &outcome {
         Err(e) if first == me => e.to_string(),

@@ -19,11 +19,11 @@ use hdf5::Group;
 
 use crate::config::Material;
 
-use super::atomic::write_shared;
+use super::atomic::{agree, write_shared};
 use super::error::{Action, IoError, IoErrorKind};
 use super::h5::{
     attr_scalar, attr_str, attr_str_array, create_file, open_file, ordered_group, read_attr_str, read_attr_strings,
-    CHECKSUM_ATTR,
+    verify, RowsSum, CHECKSUM_ATTR,
 };
 use super::snapshot::{invalid, read_fields, write_field, write_materials, Field, OwnedField};
 use crate::parallel::comm::Comm;
@@ -58,10 +58,14 @@ pub struct CheckpointContent<'a> {
     pub engine: &'a [Field<'a>],
 }
 
-/// A checkpoint read back and verified.
+/// A checkpoint read back and verified: in one process, all of it; on
+/// several ranks, each rank's share of the rows of every dataset.
 #[derive(Clone, Debug)]
 pub struct Checkpoint {
     pub schema_version: u32,
+    /// Particles in the file, and the first of those held here.
+    pub rows: u64,
+    pub first_row: u64,
     /// Sorted by name.
     pub header: Vec<(String, Value)>,
     pub workflow_source: String,
@@ -236,10 +240,24 @@ fn header_checksum(
 /// Reads a checkpoint and verifies every checksum. A truncated file, a
 /// missing dataset or a changed byte gives an error that says which.
 pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, IoError> {
-    read_hdf5(path).map_err(|kind| IoError::new(Action::ReadCheckpoint, path, kind))
+    read_checkpoint_share(path, &Comm::serial())
 }
 
-fn read_hdf5(path: &Path) -> Result<Checkpoint, IoErrorKind> {
+/// `read_checkpoint` by every rank of `comm` together: each reads its
+/// share of the rows (`Comm::share`) and the ranks verify the checksums of
+/// the whole datasets from their pieces, so no rank reads or holds the
+/// whole file. Every rank gets the same outcome.
+pub fn read_checkpoint_share(path: &Path, comm: &Comm) -> Result<Checkpoint, IoError> {
+    let at = |kind| IoError::new(Action::ReadCheckpoint, path, kind);
+    let (checkpoint, sums) = agree(comm, read_hdf5(path, comm)).map_err(at)?;
+    verify(sums.iter(), comm).map_err(at)?;
+    Ok(checkpoint)
+}
+
+/// What one rank reads, with the checksums of its pieces; collectives are
+/// left to the caller, so a rank that fails here cannot leave the others
+/// waiting.
+fn read_hdf5(path: &Path, share: &Comm) -> Result<(Checkpoint, Vec<RowsSum>), IoErrorKind> {
     let file = open_file(path).map_err(|e| match e {
         IoErrorKind::Hdf5(h) => IoErrorKind::Damaged(format!("not a readable HDF5 file (truncated?): {h}")),
         other => other,
@@ -274,15 +292,18 @@ fn read_hdf5(path: &Path) -> Result<Checkpoint, IoErrorKind> {
     let resolved_config = read_attr_str(&prov, "ResolvedConfig")?;
     let lineage = read_attr_str(&prov, "Lineage")?;
 
-    let mut found: Vec<(String, OwnedField, u32)> = Vec::new();
+    let mut found: Vec<(String, OwnedField, RowsSum)> = Vec::new();
     for group in [PARTICLES, ENGINE] {
         let g: Group = file
             .group(group)
             .map_err(|_| IoErrorKind::Damaged(format!("group /{group} is missing (the file is incomplete)")))?;
-        for (f, sum) in read_fields(&g, None)? {
-            let sum = sum.ok_or_else(|| {
-                IoErrorKind::Damaged(format!("dataset /{group}/{} has no {CHECKSUM_ATTR} attribute", f.name))
-            })?;
+        for (f, sum) in read_fields(&g, None, share)? {
+            if sum.stored.is_none() {
+                return Err(IoErrorKind::Damaged(format!(
+                    "dataset /{group}/{} has no {CHECKSUM_ATTR} attribute",
+                    f.name
+                )));
+            }
             found.push((format!("{group}/{}", f.name), f, sum));
         }
     }
@@ -302,7 +323,13 @@ fn read_hdf5(path: &Path) -> Result<Checkpoint, IoErrorKind> {
     let names: Vec<&str> = listed.iter().map(String::as_str).collect();
     let sums: Vec<u32> = names
         .iter()
-        .map(|n| found.iter().find(|(m, _, _)| m == n).map_or(0, |(_, _, s)| *s))
+        .map(|n| {
+            found
+                .iter()
+                .find(|(m, _, _)| m == n)
+                .and_then(|(_, _, s)| s.stored)
+                .unwrap_or(0)
+        })
         .collect();
     let override_refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
     let digest = header_checksum(
@@ -320,22 +347,25 @@ fn read_hdf5(path: &Path) -> Result<Checkpoint, IoErrorKind> {
     let rows = found
         .iter()
         .find(|(n, _, _)| n.starts_with(PARTICLES))
-        .map(|(_, f, _)| f.column.as_column().len() / f.column.as_column().width());
+        .map_or(0, |(_, _, s)| s.rows);
     let mut particles = Vec::new();
     let mut engine = Vec::new();
-    for (name, f, _) in found {
+    let mut row_sums = Vec::new();
+    for (name, f, sum) in found {
         if name.starts_with(PARTICLES) {
-            let c = f.column.as_column();
-            if Some(c.len() / c.width()) != rows {
+            if sum.rows != rows {
                 return Err(invalid(format!("dataset /{name} has a different number of rows")));
             }
             particles.push(f);
         } else {
             engine.push(f);
         }
+        row_sums.push(sum);
     }
-    Ok(Checkpoint {
+    let checkpoint = Checkpoint {
         schema_version,
+        rows,
+        first_row: share.share(rows as usize).start as u64,
         header,
         workflow_source,
         overrides,
@@ -343,5 +373,6 @@ fn read_hdf5(path: &Path) -> Result<Checkpoint, IoErrorKind> {
         lineage,
         particles,
         engine,
-    })
+    };
+    Ok((checkpoint, row_sums))
 }

@@ -109,9 +109,14 @@ fn shared_checksum<T: Element>(data: &[T], comm: &Comm) -> u32 {
         return own;
     }
     let parts = comm.all_gather_u64(&[u64::from(own), (data.len() * T::SIZE) as u64]);
+    combined(parts.chunks_exact(2).map(|p| (p[0] as u32, p[1])))
+}
+
+/// The CRC-32 of consecutive pieces from their (CRC-32, byte count).
+fn combined(pieces: impl Iterator<Item = (u32, u64)>) -> u32 {
     let mut whole = crc32fast::Hasher::new();
-    for p in parts.chunks_exact(2) {
-        whole.combine(&crc32fast::Hasher::new_with_initial_len(p[0] as u32, p[1]));
+    for (crc, bytes) in pieces {
+        whole.combine(&crc32fast::Hasher::new_with_initial_len(crc, bytes));
     }
     whole.finalize()
 }
@@ -160,24 +165,69 @@ pub(crate) fn write_column<T: Element>(
     Ok(sum)
 }
 
-/// Reads a dataset and verifies its checksum where it has one (files from
-/// other writers may not). Returns the values and the stored checksum.
-pub(crate) fn read_column<T: Element>(ds: &Dataset) -> Result<(Vec<T>, Option<u32>), IoErrorKind> {
-    let data: Vec<T> = ds.read_raw()?;
+/// What a rank read of one dataset, for verifying it against its stored
+/// checksum: the dataset's path and rows, the CRC-32 and byte count of the
+/// rows read, and the stored checksum (files from other writers may have
+/// none).
+pub(crate) struct RowsSum {
+    pub dataset: String,
+    pub rows: u64,
+    crc: u32,
+    bytes: u64,
+    pub stored: Option<u32>,
+}
+
+/// This rank's share of the rows of a dataset (`Comm::share`; all of them
+/// in one process), with what verifying them takes (`verify`).
+pub(crate) fn read_rows<T: Element>(ds: &Dataset, share: &Comm) -> Result<(Vec<T>, RowsSum), IoErrorKind> {
+    let shape = ds.shape();
+    let n = shape.first().copied().unwrap_or(0);
+    let rows = share.share(n);
+    let data: Vec<T> = if rows.len() == n {
+        ds.read_raw()?
+    } else if rows.is_empty() {
+        Vec::new()
+    } else if shape.len() == 1 {
+        ds.read_slice_1d::<T, _>(rows)?.into_raw_vec_and_offset().0
+    } else {
+        ds.read_slice_2d::<T, _>((rows, ..))?.into_raw_vec_and_offset().0
+    };
     let stored = match ds.attr(CHECKSUM_ATTR) {
         Ok(a) => Some(a.read_scalar::<u32>()?),
         Err(_) => None,
     };
-    if let Some(stored) = stored {
-        let computed = checksum(&data);
+    let sum = RowsSum {
+        dataset: ds.name(),
+        rows: n as u64,
+        crc: checksum(&data),
+        bytes: (data.len() * T::SIZE) as u64,
+        stored,
+    };
+    Ok((data, sum))
+}
+
+/// Checks every dataset against its stored checksum from the pieces the
+/// ranks read (`read_rows` with the same `comm`), one gather for all of
+/// them; every rank gets the same answer.
+pub(crate) fn verify<'a>(sums: impl Iterator<Item = &'a RowsSum>, comm: &Comm) -> Result<(), IoErrorKind> {
+    let sums: Vec<&RowsSum> = sums.collect();
+    if sums.is_empty() {
+        return Ok(());
+    }
+    let own: Vec<u64> = sums.iter().flat_map(|s| [u64::from(s.crc), s.bytes]).collect();
+    let all = comm.all_gather_u64(&own);
+    for (k, s) in sums.iter().enumerate() {
+        let Some(stored) = s.stored else { continue };
+        let pieces = all.chunks_exact(own.len()).map(|r| (r[2 * k] as u32, r[2 * k + 1]));
+        let computed = combined(pieces);
         if computed != stored {
             return Err(IoErrorKind::Damaged(format!(
                 "dataset {} fails its checksum (stored {stored:08x}, computed {computed:08x})",
-                ds.name()
+                s.dataset
             )));
         }
     }
-    Ok((data, stored))
+    Ok(())
 }
 
 pub(crate) fn attr_scalar<T: H5Type>(loc: &Location, name: &str, value: T) -> hdf5::Result<()> {

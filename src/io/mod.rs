@@ -14,7 +14,8 @@ mod tests;
 
 pub(crate) use atomic::write_text_atomically;
 pub use checkpoint::{
-    read_checkpoint, write_checkpoint, write_shared_checkpoint, Checkpoint, CheckpointContent, Value,
+    read_checkpoint, read_checkpoint_share, write_checkpoint, write_shared_checkpoint, Checkpoint, CheckpointContent,
+    Value,
 };
 pub use error::{IoError, IoErrorKind};
 pub use snapshot::{

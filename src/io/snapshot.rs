@@ -15,7 +15,7 @@ use super::atomic::{agree, write_shared};
 use super::error::{Action, IoError, IoErrorKind};
 use super::h5::{
     attr_array, attr_scalar, attr_str, attr_str_array, create_file, open_file, ordered_group, read_attr_str,
-    read_attr_strings, read_column, write_column,
+    read_attr_strings, read_rows, verify, write_column, RowsSum,
 };
 use super::xdmf;
 use crate::parallel::comm::Comm;
@@ -462,10 +462,12 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
             .first()
             .ok_or_else(|| invalid("Header/NumPart_ThisFile is empty".into()))?,
     };
-    let fields = read_fields(&file.group(PARTICLE_GROUP)?, Some(header.num_part))?
-        .into_iter()
-        .map(|(f, _)| f)
-        .collect();
+    let one = Comm::serial();
+    let (fields, sums): (Vec<OwnedField>, Vec<RowsSum>) =
+        read_fields(&file.group(PARTICLE_GROUP)?, Some(header.num_part), &one)?
+            .into_iter()
+            .unzip();
+    verify(sums.iter(), &one)?;
     let workflow = file.group("Workflow")?;
     let materials = file.group("Materials")?;
     Ok(Snapshot {
@@ -477,9 +479,15 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
     })
 }
 
-/// The datasets of `group` in creation order, with their stored checksums;
-/// each must have `rows` rows when given.
-pub(crate) fn read_fields(group: &Group, rows: Option<u64>) -> Result<Vec<(OwnedField, Option<u32>)>, IoErrorKind> {
+/// The datasets of `group` in creation order, this rank's share of the
+/// rows of each (`Comm::share`: all of them in one process), with what
+/// verifying them takes (`h5::verify`); each must have `rows` rows when
+/// given.
+pub(crate) fn read_fields(
+    group: &Group,
+    rows: Option<u64>,
+    share: &Comm,
+) -> Result<Vec<(OwnedField, RowsSum)>, IoErrorKind> {
     let mut names = Vec::new();
     let by_creation = group.iter_visit(IndexType::CreationOrder, IterationOrder::Increasing, |name, _| {
         names.push(name.to_owned());
@@ -504,16 +512,16 @@ pub(crate) fn read_fields(group: &Group, rows: Option<u64>) -> Result<Vec<(Owned
         }
         let (column, sum) = match (&desc, shape.len()) {
             (TypeDescriptor::Float(FloatSize::U8), 1 | 2) => {
-                let (data, sum) = read_column(&ds)?;
+                let (data, sum) = read_rows(&ds, share)?;
                 let width = shape.get(1).copied().unwrap_or(1);
                 (OwnedColumn::F64 { data, width }, sum)
             }
             (TypeDescriptor::Unsigned(IntSize::U8), 1) => {
-                let (data, sum) = read_column(&ds)?;
+                let (data, sum) = read_rows(&ds, share)?;
                 (OwnedColumn::U64(data), sum)
             }
             (TypeDescriptor::Unsigned(IntSize::U4), 1) => {
-                let (data, sum) = read_column(&ds)?;
+                let (data, sum) = read_rows(&ds, share)?;
                 (OwnedColumn::U32(data), sum)
             }
             _ => {

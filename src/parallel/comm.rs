@@ -19,6 +19,11 @@ use mpi::{
     Count,
 };
 
+/// The `rank`th of `size` equal, contiguous shares of `n` items.
+pub fn share_of(n: usize, rank: usize, size: usize) -> std::ops::Range<usize> {
+    n * rank / size..n * (rank + 1) / size
+}
+
 /// A handle on the processes that run one simulation together.
 #[derive(Clone)]
 pub struct Comm {
@@ -76,6 +81,11 @@ impl Comm {
 
     pub fn is_distributed(&self) -> bool {
         self.size > 1
+    }
+
+    /// This rank's equal, contiguous share of `n` items in rank order.
+    pub fn share(&self, n: usize) -> std::ops::Range<usize> {
+        share_of(n, self.rank, self.size)
     }
 
     #[cfg(feature = "mpi")]

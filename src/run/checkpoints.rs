@@ -255,24 +255,9 @@ impl Store {
             engine: &engine_fields,
         };
         io::write_shared_checkpoint(&path, &content, &self.comm).map_err(fail)?;
-        // Verified on disk before anything older goes (by the first rank,
-        // which reads the whole file).
-        let verified = if self.comm.is_root() {
-            io::read_checkpoint(&path)
-                .err()
-                .map(|e| e.to_string())
-                .unwrap_or_default()
-        } else {
-            String::new()
-        };
-        let verified = self.comm.broadcast_text(0, &verified);
-        if !verified.is_empty() {
-            return Err(fail(IoError::new(
-                Action::ReadCheckpoint,
-                &path,
-                IoErrorKind::Damaged(verified),
-            )));
-        }
+        // Verified on disk before anything older goes (each rank reads
+        // back its share).
+        io::read_checkpoint_share(&path, &self.comm).map_err(fail)?;
         if self.comm.is_root() {
             self.prune(sim.step);
         }
@@ -300,8 +285,9 @@ pub struct Found {
 }
 
 /// The newest checkpoint that verifies: `target` is a checkpoint directory
-/// or one file. Damaged files are reported and skipped.
-pub fn newest_good(target: &Path) -> Result<Found, String> {
+/// or one file. Damaged files are reported and skipped. On several ranks
+/// each rank holds its share of the checkpoint (`read_checkpoint_share`).
+pub fn newest_good(target: &Path, comm: &Comm) -> Result<Found, String> {
     let candidates = if target.is_dir() {
         let found = list(target);
         if found.is_empty() {
@@ -315,7 +301,7 @@ pub fn newest_good(target: &Path) -> Result<Found, String> {
     };
     let mut damaged = Vec::new();
     for path in candidates {
-        match io::read_checkpoint(&path) {
+        match io::read_checkpoint_share(&path, comm) {
             Ok(checkpoint) => {
                 return Ok(Found {
                     path,
@@ -396,6 +382,8 @@ pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, Engin
         tree: u32s(c.engine_field("TreeTopology")?)?,
         moved_since_sort: c.f64("MovedSinceSort")?,
         v_signal: scalars(c, "SignalVelocity")?,
+        first: c.first_row as usize,
+        total: c.rows as usize,
     };
     let schedule = Schedule {
         next_output: c.u64("NextOutput")?,

@@ -69,7 +69,7 @@ fn load(name: &str, ck: &Checkpoint, overrides: &[String]) -> Result<Workflow, R
 /// aside, and returns the workflow to continue with. On several ranks every
 /// rank reads, and the first one renames.
 pub fn prepare(target: &Path, sets: &[String], comm: &Comm) -> Result<(Workflow, Resumed), RunError> {
-    let found = checkpoints::newest_good(target).map_err(RunError::Resume)?;
+    let found = checkpoints::newest_good(target, comm).map_err(RunError::Resume)?;
     for (path, why) in found.damaged.iter().filter(|_| comm.is_root()) {
         match checkpoints::set_aside(path, "damaged") {
             Ok(to) => tracing::warn!("{why}; set aside as {} and falling back", to.display()),

@@ -68,6 +68,10 @@ pub struct EngineState {
     pub moved_since_sort: f64,
     /// Signal velocity per particle from the last force evaluation.
     pub v_signal: Vec<f64>,
+    /// Where this rank's particles start in the stored order, and the
+    /// number of particles in all.
+    pub first: usize,
+    pub total: usize,
 }
 
 pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
@@ -146,8 +150,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// that sort and the signal velocities that set the next time step.
     /// Nothing is re-evaluated, so the next step is the one the
     /// interrupted run would have taken, bit for bit.
-    /// On several ranks every rank passes the whole stored state and keeps
-    /// its share of it; the neighbour lists do not depend on the tree's
+    /// On several ranks each rank passes its share of the stored order
+    /// (`engine.first` on); the neighbour lists do not depend on the tree's
     /// shape, so a checkpoint of any rank count continues on any other.
     #[allow(clippy::too_many_arguments)]
     pub fn restore(
@@ -166,7 +170,11 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         if engine.v_signal.len() != n {
             return Err(format!("{} signal velocities for {n} particles", engine.v_signal.len()));
         }
-        let tree = Tree::from_topology(&engine.tree, n).map_err(|e| format!("the stored tree: {e}"))?;
+        let tree = if comm.is_distributed() {
+            Tree::default()
+        } else {
+            Tree::from_topology(&engine.tree, n).map_err(|e| format!("the stored tree: {e}"))?
+        };
         let energy_scale = energy_scales(&eos);
         let mut derived = Derived::default();
         derived.resize(n);
@@ -186,13 +194,13 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             moved_since_sort: engine.moved_since_sort,
             energy_scale,
             comm,
-            offset: 0,
-            total: n,
+            offset: engine.first,
+            total: engine.total,
             sort_keys: Vec::new(),
             kernel: PhantomData,
         };
         if sim.comm.is_distributed() {
-            sim.keep_share();
+            sim.sort_keys = sim.stored_order_keys();
         }
         Ok(sim)
     }
@@ -209,6 +217,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             },
             moved_since_sort: self.moved_since_sort,
             v_signal: self.derived.v_signal.clone(),
+            first: self.offset,
+            total: self.total,
         }
     }
 

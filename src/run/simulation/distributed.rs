@@ -8,6 +8,7 @@
 //! without changing the order, so neither changes any result.
 
 use super::*;
+use crate::parallel::comm::share_of;
 use crate::tree::{bounding_box, keys_in_box};
 
 /// Rebalance once the costliest rank's cost exceeds the mean by this.
@@ -16,21 +17,30 @@ const IMBALANCE_THRESHOLD: f64 = 0.1;
 const SAMPLES: usize = 64;
 
 impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
-    /// Keeps this rank's equal share of the whole state (and of the
-    /// derived arrays where they are filled), in the stored order.
+    /// Keeps this rank's equal share of the whole initial state, in the
+    /// stored order.
     pub(super) fn keep_share(&mut self) {
-        let (r, p, n) = (self.comm.rank(), self.comm.size(), self.total);
-        let range = n * r / p..n * (r + 1) / p;
-        // The keys of the sort the stored order came from (after a restore,
-        // of the positions since, which may be unsorted).
-        let (lo, hi) = bounding_box(&self.state.pos);
-        self.sort_keys = keys_in_box(&self.state.pos[range.clone()], lo, hi);
+        let range = self.comm.share(self.total);
         self.state = self.state.select(range.clone());
-        if self.derived.v_signal.len() == n {
-            self.derived = self.derived.select(range.clone());
-        }
         self.offset = range.start;
         self.tree = Tree::default();
+        self.sort_keys = self.stored_order_keys();
+    }
+
+    /// The curve keys of this rank's particles in the frame of all of them:
+    /// those of the sort the stored order came from (after a restore, of
+    /// the positions since, which may be unsorted).
+    pub(super) fn stored_order_keys(&self) -> Vec<u64> {
+        let (lo, hi) = self.global_box();
+        keys_in_box(&self.state.pos, lo, hi)
+    }
+
+    /// The bounding box of every rank's particles.
+    fn global_box(&self) -> ([f64; D], [f64; D]) {
+        let (lo, hi) = bounding_box(&self.state.pos);
+        let lo = std::array::from_fn(|a| self.comm.min_f64(lo[a]));
+        let hi = std::array::from_fn(|a| self.comm.max_f64(hi[a]));
+        (lo, hi)
     }
 
     /// The particles of this rank's block of ids (ids n·r/P up to
@@ -39,7 +49,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// snapshot, which is ordered by id.
     pub fn id_block(&self) -> (State<D>, Derived<D>, usize) {
         let (p, n) = (self.comm.size(), self.total);
-        let starts: Vec<u64> = (0..=p).map(|q| (n * q / p) as u64).collect();
+        let starts: Vec<u64> = (0..=p).map(|q| share_of(n, q, p).start as u64).collect();
         let (sw, dw) = (State::<D>::record_words(), Derived::<D>::record_words());
         let mut out = vec![Vec::new(); p];
         for (i, &id) in self.state.id.iter().enumerate() {
@@ -167,9 +177,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// by sampled splitters, then balanced by cost.
     pub(super) fn sort_distributed(&mut self) {
         let t = Instant::now();
-        let (lo, hi) = bounding_box(&self.state.pos);
-        let lo: [f64; D] = std::array::from_fn(|a| self.comm.min_f64(lo[a]));
-        let hi: [f64; D] = std::array::from_fn(|a| self.comm.max_f64(hi[a]));
+        let (lo, hi) = self.global_box();
         let cost = self.costs();
         let keyed = self.sorted_keys(lo, hi);
         let order: Vec<u32> = keyed.iter().map(|k| k.2).collect();
