@@ -404,3 +404,44 @@ fn a_failure_on_one_rank_is_reported_as_in_one_process() {
     let count = String::from_utf8_lossy(&three.stderr).matches("error:").count();
     assert_eq!(count, 1, "{}", text(&three));
 }
+
+#[test]
+fn an_initial_condition_error_on_another_rank_is_reported_as_in_one_process() {
+    // Each rank builds only its share of the particles. The pressure turns
+    // negative above y = 0.5: the first bad site in id order lies in the
+    // second rank's share, and the first rank must report it.
+    let dir = tempfile::tempdir().unwrap();
+    let args = |d: &str| {
+        run_args(
+            "tests/data/workflows/cold_flow_2d.ej",
+            &["body.gas.pressure=\"1 - 2*y\""],
+            &dir.path().join(d),
+        )
+    };
+    let serial = output(0, &strs(&args("serial")));
+    assert_eq!(serial.status.code(), Some(3), "{}", text(&serial));
+    let line = error_line(&serial);
+    assert!(
+        line.contains("cannot set up the run") && line.contains("[0.015625, 0.515625]"),
+        "{line}"
+    );
+    let three = output(3, &strs(&args("three")));
+    assert_eq!(three.status.code(), Some(3), "{}", text(&three));
+    assert_eq!(error_line(&three), line);
+    let count = String::from_utf8_lossy(&three.stderr).matches("error:").count();
+    assert_eq!(count, 1, "{}", text(&three));
+}
+
+#[test]
+fn an_energy_deposit_is_bitwise_on_2_and_3_ranks() {
+    // The deposit's weights are summed over every rank's share of the
+    // initial particles.
+    let dir = tempfile::tempdir().unwrap();
+    let workflow = "tests/data/workflows/sedov_2d_quarter.ej";
+    let sets = ["run.end_time=0.01", "output.every=0.005"];
+    let serial = run(0, workflow, &sets, &dir.path().join("serial"));
+    for ranks in [2, 3] {
+        let out = run(ranks, workflow, &sets, &dir.path().join(format!("ranks{ranks}")));
+        assert_same_run(&serial, &out, &format!("sedov quarter on {ranks} ranks"));
+    }
+}

@@ -1,11 +1,13 @@
 //! Initial conditions: the particles of every body, laid on its lattice
 //! inside its region and the domain. Bodies are filled in order; a later
-//! body does not fill space an earlier one occupies.
+//! body does not fill space an earlier one occupies. On several ranks each
+//! builds only its share of the particles, in id order.
 
 pub mod lattice;
 
 use crate::config::{Body, Config, Deposit, Geometry, Region, Thermal};
 use crate::eos::EquationOfState;
+use crate::parallel::comm::Comm;
 use crate::sph::particles::State;
 
 /// Whether `x` lies in the region (`halfspace` unclipped).
@@ -72,31 +74,81 @@ fn arr<const D: usize>(v: &[f64]) -> [f64; D] {
     std::array::from_fn(|a| v[a])
 }
 
-/// Builds the initial state; errors name the body and the cause.
-pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
-    let mut s = State::<D>::default();
+/// Calls `f` with every site body `b` fills: on its lattice, inside its
+/// region and the domain, outside earlier bodies, and not on the upper face
+/// of a periodic axis (the lower face's image).
+fn each_site<const D: usize>(config: &Config, b: usize, mut f: impl FnMut([f64; D])) {
+    let body = &config.bodies[b];
     let periodic_max: Vec<bool> = config
         .domain
         .boundary
         .iter()
         .map(|b| *b == crate::config::Boundary::Periodic)
         .collect();
+    let (anchor, lo, hi) = anchor_and_bounds::<D>(body, config);
+    let earlier = &config.bodies[..b];
+    lattice::sites::<D>(body.lattice.kind, &body.lattice.spacing, &anchor, &lo, &hi, |x| {
+        if let Some(dmax) = &config.domain.max {
+            if (0..D).any(|a| periodic_max[a] && x[a] >= dmax[a]) {
+                return;
+            }
+        }
+        if contains(&body.region, &x) && !earlier.iter().any(|e| contains(&e.region, &x)) {
+            f(x);
+        }
+    });
+}
+
+/// Builds the initial state; errors name the body and the cause.
+pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
+    generate_share(config, &Comm::serial()).map(|(s, _)| s)
+}
+
+/// This rank's share (`Comm::share`) of the initial state in id order,
+/// and the number of particles in all. Every rank visits every site, but
+/// evaluates and keeps only its share; the first error in id order is the
+/// one a single process reports.
+pub fn generate_share<const D: usize>(config: &Config, comm: &Comm) -> Result<(State<D>, usize), String> {
+    let keep = if comm.is_distributed() {
+        let mut n = 0;
+        for b in 0..config.bodies.len() {
+            each_site::<D>(config, b, |_| n += 1);
+        }
+        comm.share(n)
+    } else {
+        0..usize::MAX
+    };
+    let mut s = State::<D>::default();
+    // Every rank must reach the deposits' sums.
+    let filled = fill(config, &keep, &mut s);
+    if let Some((_, e)) = comm.first_error(filled.as_ref().err().cloned()) {
+        return Err(e);
+    }
+    for dep in &config.deposits {
+        deposit(&mut s, dep, config, comm)?;
+    }
+    let n = s.len();
+    s.acc = vec![[0.0; D]; n];
+    s.du = vec![0.0; n];
+    s.drho = vec![0.0; n];
+    s.peak_pressure = vec![f64::NEG_INFINITY; n];
+    Ok((s, filled?))
+}
+
+/// Pushes the particles with ids in `keep` onto `s`, body by body, and
+/// returns the number of particles in all.
+fn fill<const D: usize>(config: &Config, keep: &std::ops::Range<usize>, s: &mut State<D>) -> Result<usize, String> {
+    let mut next_id = 0;
     for (b, body) in config.bodies.iter().enumerate() {
         let eos = &config.materials[body.material].eos;
         let site = body.lattice.spacing.iter().product::<f64>() * body.lattice.kind.site_volume_factor(D);
-        let (anchor, lo, hi) = anchor_and_bounds::<D>(body, config);
         let h = config.kernel.eta(D) * site.powf(1.0 / D as f64);
-        let earlier = &config.bodies[..b];
-        let before = s.len();
+        let before = next_id;
         let mut error = None;
-        lattice::sites::<D>(body.lattice.kind, &body.lattice.spacing, &anchor, &lo, &hi, |x| {
-            // The upper face of a periodic axis is the lower face's image.
-            if let Some(dmax) = &config.domain.max {
-                if (0..D).any(|a| periodic_max[a] && x[a] >= dmax[a]) {
-                    return;
-                }
-            }
-            if error.is_some() || !contains(&body.region, &x) || earlier.iter().any(|e| contains(&e.region, &x)) {
+        each_site::<D>(config, b, |x| {
+            let id = next_id;
+            next_id += 1;
+            if error.is_some() || !keep.contains(&id) {
                 return;
             }
             let rho = body.density.at(&x);
@@ -117,7 +169,7 @@ pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
             if v.iter().any(|c| !c.is_finite()) {
                 return error = Some(bad("the velocity", f64::NAN));
             }
-            s.id.push(s.id.len() as u64);
+            s.id.push(id as u64);
             s.body.push(b as u32);
             s.material.push(body.material as u32);
             // An axisymmetric particle is the ring swept by its site.
@@ -142,27 +194,20 @@ pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
                 crate::tree::MAX_PARTICLES
             ));
         }
-        if s.len() == before {
+        if next_id == before {
             return Err(format!(
                 "body `{}` has no particles: no lattice site of spacing {:?} falls inside its region",
                 body.name, body.lattice.spacing
             ));
         }
     }
-    for dep in &config.deposits {
-        deposit(&mut s, dep, config)?;
-    }
-    let n = s.len();
-    s.acc = vec![[0.0; D]; n];
-    s.du = vec![0.0; n];
-    s.drho = vec![0.0; n];
-    s.peak_pressure = vec![f64::NEG_INFINITY; n];
-    Ok(s)
+    Ok(next_id)
 }
 
 /// Adds `dep.energy` as internal energy, weighted by the cubic spline of
 /// support `dep.radius` around the centre (minimum image on periodic axes).
-fn deposit<const D: usize>(s: &mut State<D>, dep: &Deposit, config: &Config) -> Result<(), String> {
+/// The weights' total is summed exactly, over every rank's share.
+fn deposit<const D: usize>(s: &mut State<D>, dep: &Deposit, config: &Config, comm: &Comm) -> Result<(), String> {
     // The M4 shape; its normalisation cancels in the weights.
     let shape = |q: f64| {
         if q >= 1.0 {
@@ -195,7 +240,7 @@ fn deposit<const D: usize>(s: &mut State<D>, dep: &Deposit, config: &Config) -> 
             shape(r2.sqrt() / dep.radius)
         })
         .collect();
-    let total: f64 = weights.iter().zip(&s.mass).map(|(w, m)| w * m).sum();
+    let total = comm.exact_sum(crate::parallel::accumulate(s.len(), |i| weights[i] * s.mass[i]));
     if total <= 0.0 {
         return Err(format!(
             "deposit `{}`: no particle lies within {} m of {:?}; increase its radius",

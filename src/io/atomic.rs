@@ -104,21 +104,11 @@ where
 /// Every rank's outcome made one: the error of the lowest failing rank,
 /// in its words, on every rank; what succeeded otherwise.
 pub(crate) fn agree<T>(comm: &Comm, outcome: Result<T, IoErrorKind>) -> Result<T, IoErrorKind> {
-    if !comm.is_distributed() {
-        return outcome;
-    }
-    let me = comm.rank() as u64;
-    let first = comm.min_u64(if outcome.is_err() { me } else { u64::MAX });
-    if first == u64::MAX {
-        return outcome;
-    }
-    let text = match &outcome {
-        Err(e) if first == me => e.to_string(),
-        _ => String::new(),
-    };
-    let text = comm.broadcast_text(first as usize, &text);
-    match outcome {
-        Err(e) if first == me => Err(e),
-        _ => Err(IoErrorKind::Invalid(format!("on rank {first}: {text}"))),
+    match comm.first_error(outcome.as_ref().err().map(IoErrorKind::to_string)) {
+        None => outcome,
+        Some((first, text)) => match outcome {
+            Err(e) if first == comm.rank() => Err(e),
+            _ => Err(IoErrorKind::Invalid(format!("on rank {first}: {text}"))),
+        },
     }
 }

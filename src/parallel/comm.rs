@@ -83,6 +83,25 @@ impl Comm {
         self.size > 1
     }
 
+    /// Every rank's error made one: `None` when no rank passes one,
+    /// otherwise the lowest failing rank and its error, on every rank.
+    pub fn first_error(&self, mine: Option<String>) -> Option<(usize, String)> {
+        if !self.is_distributed() {
+            return mine.map(|e| (0, e));
+        }
+        let me = self.rank as u64;
+        let first = self.min_u64(if mine.is_some() { me } else { u64::MAX });
+        if first == u64::MAX {
+            return None;
+        }
+        let text = if first == me {
+            mine.unwrap_or_default()
+        } else {
+            String::new()
+        };
+        Some((first as usize, self.broadcast_text(first as usize, &text)))
+    }
+
     /// This rank's equal, contiguous share of `n` items in rank order.
     pub fn share(&self, n: usize) -> std::ops::Range<usize> {
         share_of(n, self.rank, self.size)

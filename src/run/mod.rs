@@ -107,6 +107,36 @@ pub enum RunError {
     Invalid(String),
 }
 
+impl RunError {
+    /// Its kind and message as text, for another rank to report
+    /// (`from_text`); an I/O error comes back as a set-up error that
+    /// carries its message.
+    fn to_text(&self) -> String {
+        let (kind, m) = match self {
+            RunError::OutputInUse(m) => ('O', m.clone()),
+            RunError::Numerical(m) => ('N', m.clone()),
+            RunError::Resume(m) => ('R', m.clone()),
+            RunError::Invalid(m) => ('I', m.clone()),
+            RunError::Setup(m) => ('S', m.clone()),
+            RunError::Io(e) | RunError::Checkpoint(e) => ('S', e.to_string()),
+        };
+        format!("{kind}{m}")
+    }
+
+    fn from_text(text: &str) -> RunError {
+        let mut chars = text.chars();
+        let kind = chars.next();
+        let m = chars.as_str().to_string();
+        match kind {
+            Some('O') => RunError::OutputInUse(m),
+            Some('N') => RunError::Numerical(m),
+            Some('R') => RunError::Resume(m),
+            Some('I') => RunError::Invalid(m),
+            _ => RunError::Setup(m),
+        }
+    }
+}
+
 impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -293,10 +323,14 @@ fn describe<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>, 
 /// first rank's locks and removals): an error anywhere is an error
 /// everywhere.
 fn collectively<T>(comm: &crate::parallel::comm::Comm, outcome: Result<T, RunError>) -> Result<T, RunError> {
-    if comm.any(outcome.is_err()) && outcome.is_ok() {
-        return Err(RunError::Setup("another rank could not set up the run".into()));
+    // The lowest failing rank's error, on the ranks that did not fail.
+    match comm.first_error(outcome.as_ref().err().map(RunError::to_text)) {
+        None => outcome,
+        Some((_, text)) => match outcome {
+            Err(e) => Err(e),
+            Ok(_) => Err(RunError::from_text(&text)),
+        },
     }
-    outcome
 }
 
 fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
@@ -349,16 +383,18 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
                 Ok(())
             };
             collectively(comm, cleared)?;
-            let state = ic::generate::<D>(c).map_err(RunError::Setup)?;
+            let generated = ic::generate_share::<D>(c, comm).map_err(RunError::Setup);
+            let (state, total) = collectively(comm, generated)?;
             tracing::info!(
                 "{}: {} particles, {}D, {} with {}",
                 c.name,
-                state.len(),
+                total,
                 D,
                 S::NAME,
                 c.kernel.kind.name()
             );
-            check_support_fits(c, &state.h, K::GAMMA)?;
+            let h_max = comm.max_f64(state.h.iter().copied().fold(0.0, f64::max));
+            check_support_fits(c, h_max, K::GAMMA)?;
             let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone())
                 .map_err(|f| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f))))?;
             write(&mut sim, 0)?;
@@ -610,11 +646,11 @@ fn describe_initial(c: &Config, f: &Failure) -> String {
 }
 
 /// Kernel supports must stay below half a periodic box (minimum image).
-fn check_support_fits(c: &Config, h: &[f64], gamma: f64) -> Result<(), RunError> {
+fn check_support_fits(c: &Config, h_max: f64, gamma: f64) -> Result<(), RunError> {
     let (Some(lo), Some(hi)) = (&c.domain.min, &c.domain.max) else {
         return Ok(());
     };
-    let hmax = h.iter().copied().fold(0.0, f64::max) * gamma;
+    let hmax = h_max * gamma;
     for (a, b) in c.domain.boundary.iter().enumerate() {
         if *b == Boundary::Periodic && 2.0 * hmax >= hi[a] - lo[a] {
             return Err(RunError::Setup(format!("the kernel support ({hmax:e} m) exceeds half the periodic box along axis {a} ({:e} m); use more particles or a smaller eta", hi[a] - lo[a])));

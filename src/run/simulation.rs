@@ -103,8 +103,8 @@ pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
 
 impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// Sets up the engine and evaluates the forces of the initial state.
-    /// On several ranks every rank passes the whole initial state and
-    /// keeps its share of it.
+    /// On several ranks each rank passes its share of the initial state
+    /// (`ic::generate_share`), which the first sort decomposes.
     pub fn new(
         state: State<D>,
         space: Space<D>,
@@ -114,7 +114,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         comm: Comm,
     ) -> Result<Self, Failure> {
         let energy_scale = energy_scales(&eos);
-        let total = state.len();
+        let total = comm.sum_u64(state.len() as u64) as usize;
         let mut sim = Simulation {
             state,
             derived: Derived::default(),
@@ -135,9 +135,10 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             sort_keys: Vec::new(),
             kernel: PhantomData,
         };
-        sim.sort_if_needed();
         if sim.comm.is_distributed() {
-            sim.keep_share();
+            sim.sort_distributed();
+        } else {
+            sim.sort_if_needed();
         }
         sim.derived.resize(sim.state.len());
         integrate::predict(&sim.state, &mut sim.derived, 0.0, true);

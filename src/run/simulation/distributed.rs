@@ -17,16 +17,6 @@ const IMBALANCE_THRESHOLD: f64 = 0.1;
 const SAMPLES: usize = 64;
 
 impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
-    /// Keeps this rank's equal share of the whole initial state, in the
-    /// stored order.
-    pub(super) fn keep_share(&mut self) {
-        let range = self.comm.share(self.total);
-        self.state = self.state.select(range.clone());
-        self.offset = range.start;
-        self.tree = Tree::default();
-        self.sort_keys = self.stored_order_keys();
-    }
-
     /// The curve keys of this rank's particles in the frame of all of them:
     /// those of the sort the stored order came from (after a restore, of
     /// the positions since, which may be unsorted).
