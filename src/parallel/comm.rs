@@ -24,6 +24,20 @@ pub fn share_of(n: usize, rank: usize, size: usize) -> std::ops::Range<usize> {
     n * rank / size..n * (rank + 1) / size
 }
 
+/// What `Comm::exchange` received: every rank's words, in rank order.
+pub struct Received {
+    words: Vec<u64>,
+    /// Where each rank's words start, and the end.
+    starts: Vec<usize>,
+}
+
+impl Received {
+    /// The words from each rank, in rank order.
+    pub fn parts(&self) -> impl Iterator<Item = &[u64]> {
+        self.starts.windows(2).map(|w| &self.words[w[0]..w[1]])
+    }
+}
+
 /// A handle on the processes that run one simulation together.
 #[derive(Clone)]
 pub struct Comm {
@@ -186,9 +200,10 @@ impl Comm {
         self.all_gather_u64(&[n])[..self.rank].iter().sum()
     }
 
-    /// Sends `send[q]` to rank q and returns what each rank sent here, by
-    /// rank. Words are moved bit for bit.
-    pub fn exchange(&self, send: &[Vec<u64>]) -> Vec<Vec<u64>> {
+    /// Sends `send[q]` to rank q and returns what each rank sent here.
+    /// Words are moved bit for bit. `send` is consumed as it is packed, so
+    /// at most the packed and the received words are held at once.
+    pub fn exchange(&self, send: Vec<Vec<u64>>) -> Received {
         debug_assert_eq!(send.len(), self.size);
         #[cfg(feature = "mpi")]
         if let Some(w) = self.mpi() {
@@ -204,24 +219,27 @@ impl Comm {
                     })
                     .collect()
             };
-            let flat: Vec<u64> = send.concat();
-            let mut recv = vec![0u64; incoming.iter().map(|&c| c as usize).sum()];
+            let mut flat = Vec::with_capacity(send.iter().map(Vec::len).sum());
+            for part in send {
+                flat.extend_from_slice(&part);
+            }
+            let mut words = vec![0u64; incoming.iter().map(|&c| c as usize).sum()];
+            let rd = displs(&incoming);
             {
                 let sd = displs(&counts);
-                let rd = displs(&incoming);
                 let s = Partition::new(&flat[..], &counts[..], &sd[..]);
-                let mut r = PartitionMut::new(&mut recv[..], &incoming[..], &rd[..]);
+                let mut r = PartitionMut::new(&mut words[..], &incoming[..], &rd[..]);
                 w.all_to_all_varcount_into(&s, &mut r);
             }
-            let mut out = Vec::with_capacity(self.size);
-            let mut at = 0;
-            for &c in &incoming {
-                out.push(recv[at..at + c as usize].to_vec());
-                at += c as usize;
-            }
-            return out;
+            let mut starts: Vec<usize> = rd.iter().map(|&d| d as usize).collect();
+            starts.push(words.len());
+            return Received { words, starts };
         }
-        send.to_vec()
+        let words = send.into_iter().next().unwrap_or_default();
+        Received {
+            starts: vec![0, words.len()],
+            words,
+        }
     }
 
     /// `text` as rank `root` has it, on every rank.

@@ -41,20 +41,31 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let (p, n) = (self.comm.size(), self.total);
         let starts: Vec<u64> = (0..=p).map(|q| share_of(n, q, p).start as u64).collect();
         let (sw, dw) = (State::<D>::record_words(), Derived::<D>::record_words());
+        let me = self.comm.rank();
         let mut out = vec![Vec::new(); p];
+        let mut mine = Vec::new();
         for (i, &id) in self.state.id.iter().enumerate() {
             let q = starts.partition_point(|&s| s <= id) - 1;
-            self.state.push_record(i, &mut out[q]);
-            self.derived.push_record(i, &mut out[q]);
+            if q == me {
+                mine.push(i);
+            } else {
+                self.state.push_record(i, &mut out[q]);
+                self.derived.push_record(i, &mut out[q]);
+            }
         }
+        // The writer orders the block by id, so the order here is free.
         let (mut s, mut d) = (State::default(), Derived::default());
-        for words in self.comm.exchange(&out) {
+        for &i in &mine {
+            s.append_range(&self.state, i..i + 1);
+            d.append_range(&self.derived, i..i + 1);
+        }
+        for words in self.comm.exchange(out).parts() {
             for r in words.chunks_exact(sw + dw) {
                 s.append_records(&r[..sw]);
                 d.append_records(&r[sw..]);
             }
         }
-        (s, d, starts[self.comm.rank()] as usize)
+        (s, d, starts[me] as usize)
     }
 
     /// The rank that holds the particle at global index `index` (0 when
@@ -132,7 +143,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.count_sent(&out);
         let mut state = State::default();
         let mut extras = Vec::new();
-        for (q, words_from) in self.comm.exchange(&out).into_iter().enumerate() {
+        for (q, words_from) in self.comm.exchange(out).parts().enumerate() {
             if q == me {
                 state.append_range(&self.state, stay.clone());
                 if !extra.is_empty() {
@@ -274,7 +285,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let (mut s, mut d) = (State::default(), Derived::default());
         let mut keys = Vec::new();
         let mut at = 0;
-        for (q, words) in self.comm.exchange(&out).iter().enumerate() {
+        for (q, words) in self.comm.exchange(out).parts().enumerate() {
             if q == self.comm.rank() {
                 let t = Instant::now();
                 at = s.len();
