@@ -5,9 +5,9 @@
 # MPI), 2 ranks x 1 thread and 2 ranks x 2 threads (MPICH). For each: the
 # time per step and its split (compute: tree, neighbours, density, force,
 # integration; exchange, of which layout; decomposition; I/O), the bytes
-# exchanged per step (all ranks), and a check that the last snapshot is the
-# same, bit for bit, as the one-process run's. Timings are the first
-# rank's. Not a test: it measures.
+# exchanged per step (all ranks), the peak memory of the largest rank, and
+# a check that the last snapshot is the same, bit for bit, as the
+# one-process run's. Timings are the first rank's. Not a test: it measures.
 # Usage: scripts/bench_mpi.sh [--quick]   (--quick skips the 8x variant)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,10 +36,10 @@ report() { # name label reference
       -v integ="$(get "$r" seconds_per_step_integration)" -v io="$(get "$r" seconds_per_step_io)" \
       -v ex="$(get "$r" seconds_per_step_exchange)" -v lay="$(get "$r" seconds_per_step_layout)" \
       -v dec="$(get "$r" seconds_per_step_decomposition)" -v bytes="$(get "$r" bytes_exchanged_per_step)" \
-      -v rate="$(get "$r" particle_steps_per_second)" 'BEGIN {
+      -v rate="$(get "$r" particle_steps_per_second)" -v mem="$(get "$r" peak_memory_bytes)" 'BEGIN {
         compute = tree + nb + dens + force + integ
-        printf "%-22s %8.4f s/step  %9.0f particle-steps/s  compute %.4f  exchange %.4f (layout %.4f)  decomposition %.4f  io %.4f  %10.0f B/step\n",
-          label, wall / steps, rate, compute, ex, lay, dec, io, bytes }'
+        printf "%-22s %8.4f s/step  %9.0f particle-steps/s  compute %.4f  exchange %.4f (layout %.4f)  decomposition %.4f  io %.4f  %10.0f B/step  peak %.0f MB/rank\n",
+          label, wall / steps, rate, compute, ex, lay, dec, io, bytes, mem / 1e6 }'
   local last
   last=$(ls "$out/$ref" | grep '\.h5$' | sort | tail -1)
   if h5diff -q "$out/$ref/$last" "$out/$r/$last" > /dev/null 2>&1; then
