@@ -158,28 +158,43 @@ fn resume(ranks: usize, file: &Path, out: &Path, ck: &Path) -> Output {
     )
 }
 
-#[test]
-fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_2_and_4() {
-    let dir = tempfile::tempdir().unwrap();
+/// The square with `scheme`, checkpointed every 10 steps (all kept), in
+/// one process and on 3 ranks: their output directories.
+fn checkpointed_square(dir: &Path, scheme: &str) -> (PathBuf, PathBuf) {
+    let scheme = format!("simulation.scheme={scheme}");
     let sets = [
-        "simulation.scheme=ssph",
+        scheme.as_str(),
         "run.end_time=0.2",
         "output.every=0.05",
         "checkpoint.every_steps=10",
         "checkpoint.keep=20",
     ];
-    let serial = run(0, SQUARE, &sets, &dir.path().join("serial"));
-    let three = run(3, SQUARE, &sets, &dir.path().join("three"));
+    (
+        run(0, SQUARE, &sets, &dir.join("serial")),
+        run(3, SQUARE, &sets, &dir.join("three")),
+    )
+}
+
+/// A copy of the output `from` as it stood at step 20: the snapshots
+/// written before it.
+fn output_at_step_20(from: &Path, to: &Path) {
+    copy_dir(from, to);
+    for later in snapshot_files(to).into_iter().skip(2) {
+        std::fs::remove_file(to.join(later)).unwrap();
+    }
+}
+
+#[test]
+fn a_checkpoint_of_3_ranks_resumes_bitwise_on_1_2_and_4() {
+    let dir = tempfile::tempdir().unwrap();
+    let (serial, three) = checkpointed_square(dir.path(), "ssph");
     assert_same_run(&serial, &three, "3 ranks");
     let middle = dir.path().join("three/checkpoints/checkpoint_00000020.h5");
     assert!(middle.exists(), "no checkpoint at step 20");
     for ranks in [0, 2, 4] {
         // The snapshots written before step 20 are the resumed run's too.
         let out = dir.path().join(format!("resumed{ranks}"));
-        copy_dir(&three, &out);
-        for later in snapshot_files(&out).into_iter().skip(2) {
-            std::fs::remove_file(out.join(later)).unwrap();
-        }
+        output_at_step_20(&three, &out);
         let o = resume(ranks, &middle, &out, &dir.path().join(format!("ck{ranks}")));
         assert_eq!(o.status.code(), Some(0), "resume on {ranks} ranks:\n{}", text(&o));
         assert_same_run(&serial, &out, &format!("resumed on {} ranks", ranks.max(1)));
@@ -192,14 +207,7 @@ fn a_checkpoint_damaged_in_the_last_ranks_share_is_detected_on_3_ranks() {
     // flipped byte near the end of one is seen by the last rank alone and
     // must still stop every rank from continuing from that file.
     let dir = tempfile::tempdir().unwrap();
-    let sets = [
-        "run.end_time=0.2",
-        "output.every=0.05",
-        "checkpoint.every_steps=10",
-        "checkpoint.keep=20",
-    ];
-    let serial = run(0, SQUARE, &sets, &dir.path().join("serial"));
-    let three = run(3, SQUARE, &sets, &dir.path().join("three"));
+    let (serial, three) = checkpointed_square(dir.path(), "disph");
     let ck = dir.path().join("three/checkpoints");
     let victim = ck.join("checkpoint_00000030.h5");
     let (offset, size) = {
@@ -212,10 +220,7 @@ fn a_checkpoint_damaged_in_the_last_ranks_share_is_detected_on_3_ranks() {
         std::fs::remove_file(ck.join(later)).unwrap();
     }
     let out = dir.path().join("resumed");
-    copy_dir(&three, &out);
-    for later in snapshot_files(&out).into_iter().skip(2) {
-        std::fs::remove_file(out.join(later)).unwrap();
-    }
+    output_at_step_20(&three, &out);
     let o = output(
         3,
         &["resume", "-q", ck.to_str().unwrap(), "--output", out.to_str().unwrap()],
@@ -378,25 +383,16 @@ fn error_line(o: &Output) -> String {
         .to_string()
 }
 
-#[test]
-fn a_failure_on_one_rank_is_reported_as_in_one_process() {
-    // The time step collapses below dt_min at a particle of the last rank
-    // (the hot gas on the right): it describes the particle for the job.
+/// Runs `workflow` with `sets` in one process and on 3 ranks: both must
+/// fail with exit 3 and the same error line, printed once, which must
+/// contain every one of `expected`.
+fn fails_alike_on_3_ranks(workflow: &str, sets: &[&str], expected: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
-    let args = |d: &str| {
-        run_args(
-            "workflows/verification/sod_1d.ej",
-            &["run.dt_min=1e-3", "body.right.pressure=100"],
-            &dir.path().join(d),
-        )
-    };
+    let args = |d: &str| run_args(workflow, sets, &dir.path().join(d));
     let serial = output(0, &strs(&args("serial")));
     assert_eq!(serial.status.code(), Some(3), "{}", text(&serial));
     let line = error_line(&serial);
-    assert!(
-        line.contains("time step collapsed") && line.contains("at particle 795"),
-        "{line}"
-    );
+    assert!(expected.iter().all(|e| line.contains(e)), "{line}");
     let three = output(3, &strs(&args("three")));
     assert_eq!(three.status.code(), Some(3), "{}", text(&three));
     assert_eq!(error_line(&three), line);
@@ -406,30 +402,26 @@ fn a_failure_on_one_rank_is_reported_as_in_one_process() {
 }
 
 #[test]
+fn a_failure_on_one_rank_is_reported_as_in_one_process() {
+    // The time step collapses below dt_min at a particle of the last rank
+    // (the hot gas on the right): it describes the particle for the job.
+    fails_alike_on_3_ranks(
+        "workflows/verification/sod_1d.ej",
+        &["run.dt_min=1e-3", "body.right.pressure=100"],
+        &["time step collapsed", "at particle 795"],
+    );
+}
+
+#[test]
 fn an_initial_condition_error_on_another_rank_is_reported_as_in_one_process() {
     // Each rank builds only its share of the particles. The pressure turns
     // negative above y = 0.5: the first bad site in id order lies in the
     // second rank's share, and the first rank must report it.
-    let dir = tempfile::tempdir().unwrap();
-    let args = |d: &str| {
-        run_args(
-            "tests/data/workflows/cold_flow_2d.ej",
-            &["body.gas.pressure=\"1 - 2*y\""],
-            &dir.path().join(d),
-        )
-    };
-    let serial = output(0, &strs(&args("serial")));
-    assert_eq!(serial.status.code(), Some(3), "{}", text(&serial));
-    let line = error_line(&serial);
-    assert!(
-        line.contains("cannot set up the run") && line.contains("[0.015625, 0.515625]"),
-        "{line}"
+    fails_alike_on_3_ranks(
+        "tests/data/workflows/cold_flow_2d.ej",
+        &["body.gas.pressure=\"1 - 2*y\""],
+        &["cannot set up the run", "[0.015625, 0.515625]"],
     );
-    let three = output(3, &strs(&args("three")));
-    assert_eq!(three.status.code(), Some(3), "{}", text(&three));
-    assert_eq!(error_line(&three), line);
-    let count = String::from_utf8_lossy(&three.stderr).matches("error:").count();
-    assert_eq!(count, 1, "{}", text(&three));
 }
 
 #[test]
