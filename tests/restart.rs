@@ -391,6 +391,54 @@ fn damaged_checkpoints_are_detected_and_resume_falls_back() {
 }
 
 #[test]
+fn resuming_an_older_checkpoint_sets_aside_only_the_newer_ones_it_replaces() {
+    let case = sedov_2d("disph");
+    let reference = run_to_end(&case, 2);
+    let steps = checkpoint_steps(&reference.checkpoints);
+    assert!(steps.len() >= 3, "{steps:?}");
+    let middle = steps[steps.len() / 2];
+    let newer: Vec<u64> = steps.iter().copied().filter(|&s| s > middle).collect();
+    let file = |dir: &Path, s: u64, suffix: &str| dir.join(format!("checkpoint_{s:08}.h5{suffix}"));
+    let t_middle = ejecta::io::read_checkpoint(&file(&reference.checkpoints, middle, ""))
+        .unwrap()
+        .f64("Time")
+        .unwrap();
+    let resume_middle = |scene: &Scene, extra: &[&str]| {
+        copy_dir(&reference.checkpoints, &scene.checkpoints);
+        // The snapshots written up to the checkpoint are the resumed run's too.
+        copy_dir(&reference.out, &scene.out);
+        for name in snapshot_files(&scene.out) {
+            let path = scene.out.join(&name);
+            if ejecta::io::read_snapshot(&path).unwrap().header.time > t_middle {
+                std::fs::remove_file(path).unwrap();
+            }
+        }
+        let from = file(&scene.checkpoints, middle, "");
+        let mut args = vec!["resume", "-q", from.to_str().unwrap(), "--output"];
+        args.push(scene.out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = ejecta(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    };
+
+    // In place: the newer files are the future this resume replaces.
+    let scene = Scene::new();
+    resume_middle(&scene, &[]);
+    for &s in &newer {
+        assert!(file(&scene.checkpoints, s, ".superseded").exists(), "step {s}");
+    }
+    assert_same_snapshots(&reference.out, &scene.out);
+
+    // Into another directory: the original run's files stay as they are.
+    let scene = Scene::new();
+    let elsewhere = scene.out.with_file_name("elsewhere");
+    resume_middle(&scene, &["--checkpoint-dir", elsewhere.to_str().unwrap()]);
+    assert_eq!(checkpoint_steps(&scene.checkpoints), steps);
+    assert!(checkpoint_steps(&elsewhere).iter().all(|&s| s > middle));
+    assert_same_snapshots(&reference.out, &scene.out);
+}
+
+#[test]
 fn incompatible_changes_on_resume_are_refused_and_safe_ones_recorded() {
     let case = sedov_2d("disph");
     let scene = Scene::new();

@@ -191,7 +191,7 @@ pub fn run(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, RunE
 /// checkpoint directory or one checkpoint file), with `sets` applied where
 /// they are safe to change.
 pub fn resume(target: &std::path::Path, sets: &[String], options: &RunOptions) -> Result<RunSummary, RunError> {
-    let prepared = resume::prepare(target, sets, &options.comm);
+    let prepared = resume::prepare(target, sets, options.checkpoint_dir.as_deref(), &options.comm);
     let (workflow, resumed) = collectively(&options.comm, prepared)?;
     let checkpoint_dir = options.checkpoint_dir.clone().unwrap_or_else(|| resumed.dir.clone());
     let output_dir = match &options.output {

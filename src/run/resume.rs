@@ -66,9 +66,16 @@ fn load(name: &str, ck: &Checkpoint, overrides: &[String]) -> Result<Workflow, R
 }
 
 /// Finds the checkpoint to continue from, sets damaged and superseded files
-/// aside, and returns the workflow to continue with. On several ranks every
+/// aside, and returns the workflow to continue with. Superseded files are
+/// the newer checkpoints in the directory the resumed run writes to
+/// (`checkpoint_dir`, or the resumed file's own). On several ranks every
 /// rank reads, and the first one renames.
-pub fn prepare(target: &Path, sets: &[String], comm: &Comm) -> Result<(Workflow, Resumed), RunError> {
+pub fn prepare(
+    target: &Path,
+    sets: &[String],
+    checkpoint_dir: Option<&Path>,
+    comm: &Comm,
+) -> Result<(Workflow, Resumed), RunError> {
     let found = checkpoints::newest_good(target, comm).map_err(RunError::Resume)?;
     for (path, why) in found.damaged.iter().filter(|_| comm.is_root()) {
         match checkpoints::set_aside(path, "damaged") {
@@ -124,9 +131,10 @@ pub fn prepare(target: &Path, sets: &[String], comm: &Comm) -> Result<(Workflow,
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    // Newer checkpoints belong to a future this resume replaces.
+    // Newer checkpoints where this resume writes belong to a future it
+    // replaces; elsewhere they stay as they are.
     let step = ck.u64("Step").map_err(resume_err)?;
-    for (s, newer) in checkpoints::list(&dir) {
+    for (s, newer) in checkpoints::list(checkpoint_dir.unwrap_or(&dir)) {
         if s > step && comm.is_root() {
             match checkpoints::set_aside(&newer, "superseded") {
                 Ok(to) => tracing::warn!(
