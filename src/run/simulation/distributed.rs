@@ -25,11 +25,19 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         keys_in_box(&self.state.pos, lo, hi)
     }
 
-    /// The bounding box of every rank's particles.
+    /// The bounding box of every rank's particles, from one gather of
+    /// every rank's box.
     fn global_box(&self) -> ([f64; D], [f64; D]) {
         let (lo, hi) = bounding_box(&self.state.pos);
-        let lo = std::array::from_fn(|a| self.comm.min_f64(lo[a]));
-        let hi = std::array::from_fn(|a| self.comm.max_f64(hi[a]));
+        let boxes = self.comm.all_gather_f64(&[lo, hi].concat());
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for b in boxes.chunks_exact(2 * D) {
+            for a in 0..D {
+                lo[a] = lo[a].min(b[a]);
+                hi[a] = hi[a].max(b[D + a]);
+            }
+        }
         (lo, hi)
     }
 
