@@ -15,6 +15,7 @@ pub mod campaign;
 pub mod cli;
 pub mod config;
 pub mod eos;
+pub mod error;
 pub mod ic;
 pub mod integrate;
 pub mod io;

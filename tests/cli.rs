@@ -144,11 +144,11 @@ fn exit_codes_follow_the_documented_contract() {
     assert_eq!(ejecta(&["frobnicate"]).status.code(), Some(2));
     assert_eq!(ejecta(&["check"]).status.code(), Some(2));
     let missing = ejecta(&["check", "no/such/file.ej"]);
-    assert_eq!(missing.status.code(), Some(1));
+    assert_eq!(missing.status.code(), Some(3), "a file that cannot be read");
     assert!(text(&missing).contains("no/such/file.ej"));
     let help = ejecta(&["--help"]);
     assert_eq!(help.status.code(), Some(0));
-    for code in ["0  success", "1  invalid input", "2  usage error", "3  the run failed"] {
+    for code in ["0  success", "1  invalid input", "2  usage error", "3  failure", "4  the run stopped early"] {
         assert!(text(&help).contains(code), "--help documents `{code}`");
     }
 }

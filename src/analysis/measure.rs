@@ -8,6 +8,7 @@
 use super::{impact, kh, riemann, sedov};
 use crate::config::{Config, Profile};
 use crate::eos::planar_hugoniot;
+use crate::error::Error;
 use crate::io::{read_snapshot, Snapshot};
 use std::path::{Path, PathBuf};
 
@@ -95,7 +96,7 @@ impl Measure {
 
     /// The figures of the run whose snapshots are in `dir`.
     pub fn figures(self, dir: &Path) -> Result<Vec<Figure>, String> {
-        let paths = snapshot_paths(dir)?;
+        let paths = snapshot_paths(dir).map_err(|e| e.to_string())?;
         let read = |p: &PathBuf| read_snapshot(p).map_err(|e| e.to_string());
         let first = read(&paths[0])?;
         let last = read(&paths[paths.len() - 1])?;
@@ -233,9 +234,9 @@ impl Measure {
 }
 
 /// The snapshots of a run directory, in order; at least two.
-pub fn snapshot_paths(dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn snapshot_paths(dir: &Path) -> Result<Vec<PathBuf>, Error> {
     let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
+        .map_err(|e| Error::io("read directory", dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.file_name()
@@ -245,7 +246,10 @@ pub fn snapshot_paths(dir: &Path) -> Result<Vec<PathBuf>, String> {
         .collect();
     found.sort();
     if found.len() < 2 {
-        return Err(format!("{} holds fewer than two snapshots", dir.display()));
+        return Err(Error::invalid(format!(
+            "{} holds fewer than two snapshots",
+            dir.display()
+        )));
     }
     Ok(found)
 }

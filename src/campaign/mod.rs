@@ -25,6 +25,7 @@
 pub mod runner;
 
 use crate::analysis::measure::Measure;
+use crate::error::Error;
 use crate::workflow::ast::{Entry, ValueKind};
 use crate::workflow::diagnostics::{Diagnostic, Diagnostics};
 use crate::workflow::source::{Source, SourceMap, Span};
@@ -73,9 +74,8 @@ pub struct Member {
 
 impl Campaign {
     /// Reads a campaign file; errors are `FILE:LINE:COL` diagnostics.
-    pub fn load(path: &Path) -> Result<Campaign, String> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| format!("cannot read campaign {}: {e}", path.display()))?;
+    pub fn load(path: &Path) -> Result<Campaign, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io("read campaign", path, e))?;
         let mut sources = SourceMap::default();
         let id = sources.add(Source::new(path.display().to_string(), text.clone()));
         let mut diags = Diagnostics::default();
@@ -90,7 +90,7 @@ impl Campaign {
         };
         match campaign {
             Some(c) if diags.is_empty() => Ok(c),
-            _ => Err(diags.render(&sources)),
+            _ => Err(Error::Diagnostics(diags.render(&sources))),
         }
     }
 
@@ -380,7 +380,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join(name);
         std::fs::write(&path, text).unwrap();
-        let c = Campaign::load(&path);
+        let c = Campaign::load(&path).map_err(|e| e.to_string());
         (dir, c)
     }
 

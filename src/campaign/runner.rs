@@ -6,6 +6,7 @@
 //! member with its status, cost and accuracy figures.
 
 use super::{Campaign, Member};
+use crate::error::Error;
 use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -24,13 +25,66 @@ pub struct Options {
     pub exe: PathBuf,
     /// Run the sweeps' `quick` subsets.
     pub quick: bool,
+    /// Keep members finished by another revision or configuration, marked
+    /// stale, instead of running them again.
+    pub reuse_stale: bool,
+}
+
+/// What made a member's result: the code revision and the resolved
+/// configuration (its CRC-32). A finished member whose identity differs
+/// from the present one is stale.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Identity {
+    pub revision: String,
+    pub config: String,
+}
+
+impl Identity {
+    fn of(config: &crate::config::Config) -> Identity {
+        Identity {
+            revision: crate::run::checkpoints::GIT_REVISION.to_string(),
+            config: format!("{:08x}", crc32fast::hash(config.to_ron().as_bytes())),
+        }
+    }
+
+    /// The identity a finished member's summary records (older summaries
+    /// record none).
+    fn recorded(summary: &[(String, String)]) -> Identity {
+        let get = |key: &str| {
+            summary
+                .iter()
+                .find(|(k, _)| k == key)
+                .map_or("unknown".to_string(), |(_, v)| v.clone())
+        };
+        Identity {
+            revision: get("revision"),
+            config: get("config"),
+        }
+    }
+
+    /// Why a result with this identity is stale against `now`.
+    fn stale_against(&self, now: &Identity) -> Option<String> {
+        if self.config != now.config {
+            Some(format!(
+                "stale (configuration {} from revision {})",
+                self.config, self.revision
+            ))
+        } else if self.revision != now.revision {
+            Some(format!("stale (revision {})", self.revision))
+        } else {
+            None
+        }
+    }
 }
 
 /// How a member ended in this invocation.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {
-    /// Finished before this invocation.
+    /// Finished before this invocation, by this revision and configuration.
     Skipped,
+    /// Finished before this invocation by another revision or
+    /// configuration, and kept (`reuse_stale`): why it is stale.
+    Stale(String),
     Finished {
         resumed: bool,
     },
@@ -49,27 +103,51 @@ impl Outcome {
             .filter(|(_, s)| matches!(s, Status::Failed(_)))
             .count()
     }
+
+    pub fn stale(&self) -> usize {
+        self.members
+            .iter()
+            .filter(|(_, s)| matches!(s, Status::Stale(_)))
+            .count()
+    }
 }
 
 /// The file whose presence marks a finished member: the `--stats` lines of
 /// its (last) process, then its accuracy figures.
 const SUMMARY: &str = "summary.txt";
+/// The summary lines that say what made a member, not what it measured.
+const NOT_FIGURES: [&str; 3] = ["revision", "config", "resumed"];
 /// The summary line of a finished member whose figures could not be measured.
 const MEASURE_ERROR: &str = "measure_error";
 
-pub fn run(c: &Campaign, o: &Options) -> Result<Outcome, String> {
-    let members = c.members(o.quick);
-    // Every member is checked before anything runs.
+/// Every member's identity; an error naming each member whose workflow
+/// does not validate.
+fn identities(c: &Campaign, members: &[Member]) -> Result<Vec<Identity>, Error> {
     let mut errors = String::new();
-    for m in &members {
-        if let Err(e) = crate::workflow::load_file(&c.workflow, &m.overrides) {
-            let _ = writeln!(errors, "member {} ({}):\n{e}", m.name, m.overrides.join(" "));
+    let mut found = Vec::with_capacity(members.len());
+    for m in members {
+        match crate::workflow::load_file(&c.workflow, &m.overrides) {
+            Ok(w) => found.push(Identity::of(&w.config)),
+            Err(crate::workflow::LoadError::Io { path, cause }) => {
+                return Err(Error::io("read workflow", Path::new(&path), cause))
+            }
+            Err(e) => {
+                let _ = writeln!(errors, "member {} ({}):\n{e}", m.name, m.overrides.join(" "));
+            }
         }
     }
-    if !errors.is_empty() {
-        return Err(errors);
+    if errors.is_empty() {
+        Ok(found)
+    } else {
+        Err(Error::Diagnostics(errors))
     }
-    std::fs::create_dir_all(&o.out).map_err(|e| format!("cannot create {}: {e}", o.out.display()))?;
+}
+
+pub fn run(c: &Campaign, o: &Options) -> Result<Outcome, Error> {
+    let members = c.members(o.quick);
+    // Every member is checked before anything runs.
+    let identities = identities(c, &members)?;
+    std::fs::create_dir_all(&o.out).map_err(|e| Error::io("create directory", &o.out, e))?;
     let threads = o.threads.unwrap_or_else(|| {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         (cores / o.jobs.max(1)).max(1)
@@ -88,11 +166,15 @@ pub fn run(c: &Campaign, o: &Options) -> Result<Outcome, String> {
                 };
                 let m = &members[k];
                 running.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                let status = run_member(c, m, &o.out.join(&m.name), &o.exe, threads);
+                let status = run_member(c, m, &identities[k], &o.out.join(&m.name), o, threads);
                 let now = running.fetch_sub(1, std::sync::atomic::Ordering::SeqCst) - 1;
                 let mut p = progress.lock().expect("progress");
                 match &status {
                     Status::Skipped => p.2 += 1,
+                    Status::Stale(why) => {
+                        p.2 += 1;
+                        tracing::warn!("campaign {}: member {} kept, {why}", c.name, m.name);
+                    }
                     Status::Finished { .. } => p.0 += 1,
                     Status::Failed(why) => {
                         p.1 += 1;
@@ -137,10 +219,28 @@ fn has_checkpoint(dir: &Path) -> bool {
     })
 }
 
-fn run_member(c: &Campaign, m: &Member, dir: &Path, exe: &Path, threads: usize) -> Status {
-    if dir.join(SUMMARY).exists() {
-        return Status::Skipped;
+/// A finished member kept as it is, or `None` when it must run (again):
+/// a stale result is set aside unless `reuse_stale`.
+fn finished(m: &Member, now: &Identity, dir: &Path, reuse_stale: bool) -> Option<Status> {
+    let summary = summary(dir)?;
+    let Some(why) = Identity::recorded(&summary).stale_against(now) else {
+        return Some(Status::Skipped);
+    };
+    if reuse_stale {
+        return Some(Status::Stale(why));
     }
+    tracing::info!("member {}: the finished result is {why}; running it again", m.name);
+    // Its checkpoints belong to the old result too: start from scratch.
+    let _ = std::fs::remove_file(dir.join(SUMMARY));
+    let _ = std::fs::remove_dir_all(dir.join("checkpoints"));
+    None
+}
+
+fn run_member(c: &Campaign, m: &Member, now: &Identity, dir: &Path, o: &Options, threads: usize) -> Status {
+    if let Some(status) = finished(m, now, dir, o.reuse_stale) {
+        return status;
+    }
+    let exe = &o.exe;
     let checkpoints = dir.join("checkpoints");
     let resumed = has_checkpoint(&checkpoints);
     let mut cmd = Command::new(exe);
@@ -192,7 +292,12 @@ fn run_member(c: &Campaign, m: &Member, dir: &Path, exe: &Path, threads: usize) 
         .filter(|l| l.split_whitespace().count() == 2)
         .map(|l| format!("{l}\n"))
         .collect();
-    let mut text = format!("resumed {}\n{stats}", u8::from(resumed));
+    let mut text = format!(
+        "resumed {}\nrevision {}\nconfig {}\n{stats}",
+        u8::from(resumed),
+        now.revision,
+        now.config
+    );
     let mut measured = Ok(());
     if let Some(measure) = c.measure {
         match measure.figures(dir) {
@@ -244,7 +349,7 @@ const FIGURES: [&str; 11] = [
     "min_time_step",
 ];
 
-fn write_table(out: &Path, outcome: &Outcome) -> Result<(), String> {
+fn write_table(out: &Path, outcome: &Outcome) -> Result<(), Error> {
     let summaries: Vec<Vec<(String, String)>> = outcome
         .members
         .iter()
@@ -252,22 +357,28 @@ fn write_table(out: &Path, outcome: &Outcome) -> Result<(), String> {
         .collect();
     let mut columns: Vec<&str> = FIGURES.to_vec();
     for (k, _) in summaries.iter().flatten() {
-        if k != "resumed" && k != MEASURE_ERROR && !columns.contains(&k.as_str()) {
+        if !NOT_FIGURES.contains(&k.as_str()) && k != MEASURE_ERROR && !columns.contains(&k.as_str()) {
             columns.push(k);
         }
     }
-    let mut csv = format!("member,status,resumed,overrides,{}\n", columns.join(","));
+    let mut csv = format!(
+        "member,status,revision,config,resumed,overrides,{}\n",
+        columns.join(",")
+    );
     for ((m, s), summary) in outcome.members.iter().zip(&summaries) {
         let get = |key: &str| summary.iter().find(|(k, _)| k == key).map_or("", |(_, v)| v.as_str());
         let status = match s {
             Status::Failed(_) => "failed",
             _ if !get(MEASURE_ERROR).is_empty() => "failed",
+            Status::Stale(why) => why,
             _ => "done",
         };
         let _ = write!(
             csv,
-            "{},{status},{},\"{}\"",
+            "{},{status},{},{},{},\"{}\"",
             m.name,
+            get("revision"),
+            get("config"),
             get("resumed"),
             m.overrides.join("; ").replace('"', "'")
         );
@@ -277,5 +388,5 @@ fn write_table(out: &Path, outcome: &Outcome) -> Result<(), String> {
         csv.push('\n');
     }
     let path = out.join("campaign.csv");
-    crate::io::write_text_atomically(&path, &csv).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::io::write_text_atomically(&path, &csv).map_err(|e| Error::io("write", &path, e))
 }

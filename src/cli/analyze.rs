@@ -4,33 +4,56 @@
 use crate::analysis::impact::{self, Frame, PeakProfile, Scene, DECAY_RANGE};
 use crate::analysis::measure::snapshot_paths;
 use crate::config::Config;
+use crate::error::Error;
 use crate::io::{self, read_snapshot};
 use std::fmt::Write;
 use std::path::Path;
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    io::write_text_atomically(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+fn write(path: &Path, text: &str) -> Result<(), Error> {
+    io::write_text_atomically(path, text).map_err(|e| Error::io("write", path, e))
+}
+
+/// The run's initial state: the diagnostics measure against it, so a
+/// directory without it is refused rather than measured from a later one.
+fn initial(dir: &Path, paths: &[std::path::PathBuf]) -> Result<io::Snapshot, Error> {
+    let first = read_snapshot(&paths[0])?;
+    if first.header.step != 0 {
+        return Err(Error::invalid(format!(
+            "{} holds no initial snapshot (snapshot_0000.h5, step 0): its first is {} at step {}, t = {:e} s; \
+             crater, ejecta and peak pressures are measured against the initial state",
+            dir.display(),
+            paths[0].display(),
+            first.header.step,
+            first.header.time
+        )));
+    }
+    Ok(first)
+}
+
+/// An analysis error about the file or directory `p`.
+fn located(p: &Path) -> impl Fn(String) -> Error + '_ {
+    move |e| Error::invalid(format!("{}: {e}", p.display()))
 }
 
 /// Writes the CSV files, figures and report into `dir`; returns the report.
-pub fn analyze(dir: &Path) -> Result<String, String> {
+pub fn analyze(dir: &Path) -> Result<String, Error> {
     let paths = snapshot_paths(dir)?;
-    let read = |p: &Path| read_snapshot(p).map_err(|e| e.to_string());
-    let first = read(&paths[0])?;
-    let config = Config::from_ron(&first.resolved_config).map_err(|e| format!("{}: {e}", paths[0].display()))?;
-    let scene = Scene::from_config(&config).map_err(|e| format!("{}: {e}", config.name))?;
+    let first = initial(dir, &paths)?;
+    let config = Config::from_ron(&first.resolved_config).map_err(|e| located(&paths[0])(e.to_string()))?;
+    let scene = Scene::from_config(&config).map_err(located(&paths[0]))?;
     let mut frames: Vec<Frame> = Vec::with_capacity(paths.len());
     let mut last = None;
     for p in &paths {
-        let s = read(p)?;
-        frames.push(impact::frame(&scene, &s).map_err(|e| format!("{}: {e}", p.display()))?);
+        let s = read_snapshot(p)?;
+        frames.push(impact::frame(&scene, &s).map_err(located(p))?);
         last = Some(s);
     }
-    let last = last.ok_or("no snapshots")?;
-    let profile = impact::peak_profile(&scene, &first, &last, scene.spacing)?;
+    let last = last.unwrap_or_else(|| first.clone());
+    let profile = impact::peak_profile(&scene, &first, &last, scene.spacing).map_err(located(dir))?;
     // SPH particles next to an axis of symmetry are over-compressed by the
     // shock (docs/impacts.md): the band within a/4 of it shows how much.
-    let band = impact::peak_profile(&scene, &first, &last, (0.25 * scene.radius).max(scene.spacing))?;
+    let band =
+        impact::peak_profile(&scene, &first, &last, (0.25 * scene.radius).max(scene.spacing)).map_err(located(dir))?;
 
     let mut csv = String::from(
         "time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m,\
@@ -66,7 +89,7 @@ pub fn analyze(dir: &Path) -> Result<String, String> {
 
 /// `impact_peak_pressure.png` (log–log, with the fitted decay) and
 /// `impact_crater.png` (depth and radius against time).
-fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> Result<(), String> {
+fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> Result<(), Error> {
     use crate::render::plot::{plot, Axes, Series};
     let peak: Vec<(f64, f64)> = profile
         .depth_over_a

@@ -1,6 +1,7 @@
 //! `ejecta inspect FILE.h5`: what a snapshot or checkpoint holds, where it
 //! came from, and whether its checksums hold.
 
+use crate::error::Error;
 use crate::io::checkpoint::is_checkpoint;
 use crate::io::{self, OwnedField, Value};
 use crate::run::checkpoints::lineage_from_ron;
@@ -8,7 +9,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 /// The description; an error when the file cannot be read or fails a checksum.
-pub fn inspect(path: &Path) -> Result<String, String> {
+pub fn inspect(path: &Path) -> Result<String, Error> {
     if is_checkpoint(path) {
         checkpoint(path)
     } else {
@@ -31,8 +32,8 @@ fn fields(text: &mut String, title: &str, fields: &[OwnedField]) {
     }
 }
 
-fn checkpoint(path: &Path) -> Result<String, String> {
-    let ck = io::read_checkpoint(path).map_err(|e| e.to_string())?;
+fn checkpoint(path: &Path) -> Result<String, Error> {
+    let ck = io::read_checkpoint(path)?;
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -60,7 +61,11 @@ fn checkpoint(path: &Path) -> Result<String, String> {
         }
     );
     let _ = writeln!(t, "lineage:");
-    for (i, l) in lineage_from_ron(&ck.lineage)?.iter().enumerate() {
+    for (i, l) in lineage_from_ron(&ck.lineage)
+        .map_err(|e| Error::invalid(format!("{}: {e}", path.display())))?
+        .iter()
+        .enumerate()
+    {
         let from = l.resumed_from.as_deref().unwrap_or("the workflow's initial conditions");
         let _ = writeln!(
             t,
@@ -83,8 +88,8 @@ fn checkpoint(path: &Path) -> Result<String, String> {
     Ok(t)
 }
 
-fn snapshot(path: &Path) -> Result<String, String> {
-    let s = io::read_snapshot(path).map_err(|e| e.to_string())?;
+fn snapshot(path: &Path) -> Result<String, Error> {
+    let s = io::read_snapshot(path)?;
     let h = &s.header;
     let mut t = String::new();
     let _ = writeln!(t, "{}: ejecta snapshot (GADGET HDF5 layout)", path.display());

@@ -6,26 +6,23 @@ mod inspect;
 mod logging;
 
 use crate::config::summary;
-use crate::workflow::{self, LoadError};
+use crate::error::Error;
+use crate::workflow;
 use clap::{Args, Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Exit codes, documented in `--help` and the README.
-pub mod exit {
-    pub const SUCCESS: u8 = 0;
-    pub const INVALID_INPUT: u8 = 1;
-    pub const USAGE: u8 = 2;
-    pub const RUN_FAILED: u8 = 3;
-    pub const STOPPED: u8 = 4;
-}
+pub use crate::error::exit;
 
 const EXIT_CODES: &str = "\
-Exit codes:
+Exit codes (the same for every command):
   0  success
-  1  invalid input (the workflow or an override is wrong; diagnostics say where)
-  2  usage error (unknown command or option)
-  3  the run failed (numerical failure or I/O error, a checkpoint that cannot be written included)
+  1  invalid input: the workflow or an override is wrong (diagnostics say where), a file or
+     directory that is not what the command needs, nothing to resume, a change a resume refuses
+  2  usage error (unknown command or option, an option's value out of range)
+  3  failure: a file that cannot be read or written (the message names the path and the cause),
+     a numerical failure (the particle, quantity, step and time), a checkpoint that cannot be
+     written, members of a campaign or study that failed
   4  the run stopped early with a checkpoint (SIGTERM, SIGINT, SIGUSR1, a STOP file in the
      checkpoint directory, or --max-walltime); `ejecta resume` continues it
   130 a second SIGINT aborted the run at once
@@ -100,8 +97,8 @@ enum Command {
         /// The PNG to write.
         #[arg(long)]
         out: PathBuf,
-        /// Width of each panel in pixels.
-        #[arg(long, default_value_t = 600)]
+        /// Width of each panel in pixels (100 to 8192).
+        #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u32).range(100..=crate::render::MAX_PANEL_WIDTH as i64))]
         width: u32,
     },
     /// Impact diagnostics of a run (peak pressure P_cc and n, crater, ejecta,
@@ -128,6 +125,11 @@ enum Command {
         /// Run only the sweeps' `quick` levels.
         #[arg(long)]
         quick: bool,
+        /// Keep members finished by another code revision or resolved
+        /// configuration (marked `stale` in campaign.csv) instead of
+        /// running them again.
+        #[arg(long)]
+        reuse_stale: bool,
     },
     /// Run the accuracy campaigns of a study plan (default:
     /// workflows/study/) and write the speed-against-accuracy report:
@@ -151,6 +153,11 @@ enum Command {
         /// Threads per run (default: the cores shared among the jobs).
         #[arg(long)]
         threads: Option<usize>,
+        /// Keep runs finished by another code revision or resolved
+        /// configuration (marked stale in the report) instead of running
+        /// them again.
+        #[arg(long)]
+        reuse_stale: bool,
     },
 }
 
@@ -191,55 +198,80 @@ pub fn main() -> ExitCode {
     ExitCode::from(dispatch(cli.command))
 }
 
-fn load(args: &WorkflowArgs) -> Result<workflow::Workflow, u8> {
-    workflow::load_file(&args.file, &args.set).map_err(|e| {
-        eprint!(
-            "{}",
-            match &e {
-                LoadError::Invalid { report, .. } => report.clone(),
-                io => format!("error: {io}\n"),
-            }
-        );
-        exit::INVALID_INPUT
-    })
+/// Prints an error for the user; rendered workflow diagnostics go out as
+/// they are, everything else after `error: `.
+fn print_error(e: &Error) {
+    match e {
+        Error::Diagnostics(report) => eprint!("{}", with_newline(report)),
+        e => eprintln!("error: {}", e.to_string().trim_end()),
+    }
+}
+
+fn with_newline(text: &str) -> String {
+    if text.ends_with('\n') {
+        text.to_string()
+    } else {
+        format!("{text}\n")
+    }
+}
+
+/// The exit code of a command that prints its result on success.
+fn finish(outcome: Result<String, Error>) -> u8 {
+    match outcome {
+        Ok(text) => {
+            out(&text);
+            exit::SUCCESS
+        }
+        Err(e) => {
+            print_error(&e);
+            e.exit_code()
+        }
+    }
+}
+
+fn load(args: &WorkflowArgs) -> Result<workflow::Workflow, Error> {
+    Ok(workflow::load_file(&args.file, &args.set)?)
 }
 
 fn dispatch(command: Command) -> u8 {
     match command {
-        Command::Check { workflow, resolved } => match load(&workflow) {
-            Ok(w) if resolved => {
-                out(&format!("{}\n", w.config.to_ron()));
-                exit::SUCCESS
+        Command::Check { workflow, resolved } => finish(load(&workflow).map(|w| {
+            if resolved {
+                format!("{}\n", w.config.to_ron())
+            } else {
+                summary::summary(&w.config)
             }
-            Ok(w) => {
-                out(&summary::summary(&w.config));
-                exit::SUCCESS
-            }
-            Err(code) => code,
+        })),
+        Command::Run { workflow, run } => match load(&workflow) {
+            Ok(w) => execute(&run, |options| crate::run::run(&w, options)),
+            Err(e) => finish(Err(e)),
         },
-        Command::Run { workflow, run } => {
-            let w = match load(&workflow) {
-                Ok(w) => w,
-                Err(code) => return code,
-            };
-            execute(&run, |options| crate::run::run(&w, options))
-        }
         Command::Resume { target, set, run } => execute(&run, |options| crate::run::resume(&target, &set, options)),
-        Command::Inspect { file } => report(inspect::inspect(&file)),
-        Command::Analyze { dir } => report(analyze::analyze(&dir)),
+        Command::Inspect { file } => finish(inspect::inspect(&file)),
+        Command::Analyze { dir } => finish(analyze::analyze(&dir)),
         Command::Render {
             snapshots,
             color,
             out: path,
             width,
-        } => render(&snapshots, color, &path, width),
+        } => finish(render(&snapshots, color, &path, width)),
         Command::Campaign {
             file,
             jobs,
             threads,
             output,
             quick,
-        } => campaign(&file, jobs, threads, output, quick),
+            reuse_stale,
+        } => finish(campaign(
+            &file,
+            Matrix {
+                jobs,
+                threads,
+                quick,
+                reuse_stale,
+            },
+            output,
+        )),
         Command::Study {
             quick,
             plan,
@@ -247,139 +279,108 @@ fn dispatch(command: Command) -> u8 {
             report,
             jobs,
             threads,
-        } => study(quick, plan, output, report, jobs, threads),
+            reuse_stale,
+        } => finish(study(
+            plan,
+            Matrix {
+                jobs,
+                threads,
+                quick,
+                reuse_stale,
+            },
+            output,
+            report,
+        )),
     }
 }
 
-/// The checks shared by `campaign` and `study`; returns the executable
-/// their members run.
-fn matrix_setup(jobs: usize, threads: Option<usize>) -> Result<PathBuf, u8> {
-    if jobs == 0 || threads == Some(0) {
-        eprintln!("error: --jobs and --threads must be at least 1");
-        return Err(exit::USAGE);
-    }
-    std::env::current_exe().map_err(|e| {
-        eprintln!("error: cannot find the ejecta executable: {e}");
-        exit::RUN_FAILED
-    })
-}
-
-/// Prints a matrix's one-line result; exit 3 if any member failed.
-fn matrix_done(line: &str, failed: usize) -> u8 {
-    out(line);
-    if failed > 0 {
-        exit::RUN_FAILED
-    } else {
-        exit::SUCCESS
-    }
-}
-
-fn study(
-    quick: bool,
-    plan: PathBuf,
-    output: Option<PathBuf>,
-    report: PathBuf,
+/// The options shared by `campaign` and `study`.
+struct Matrix {
     jobs: usize,
     threads: Option<usize>,
-) -> u8 {
-    let exe = match matrix_setup(jobs, threads) {
-        Ok(e) => e,
-        Err(code) => return code,
-    };
+    quick: bool,
+    reuse_stale: bool,
+}
+
+impl Matrix {
+    /// Checks the options; returns the executable the members run.
+    fn executable(&self) -> Result<PathBuf, Error> {
+        if self.jobs == 0 || self.threads == Some(0) {
+            return Err(Error::Usage("--jobs and --threads must be at least 1".into()));
+        }
+        std::env::current_exe().map_err(|e| Error::io("find the ejecta executable", Path::new("ejecta"), e))
+    }
+}
+
+/// A matrix's one-line result; exit 3 if any member failed.
+fn matrix_done(line: String, failed: usize) -> Result<String, Error> {
+    if failed > 0 {
+        out(&line);
+        Err(Error::Failed(format!("{failed} members failed (see their log.txt)")))
+    } else {
+        Ok(line)
+    }
+}
+
+fn study(plan: PathBuf, m: Matrix, output: Option<PathBuf>, report: PathBuf) -> Result<String, Error> {
     let options = crate::study::Options {
-        out: output.unwrap_or_else(|| PathBuf::from("runs").join(if quick { "study-quick" } else { "study" })),
+        exe: m.executable()?,
+        out: output.unwrap_or_else(|| PathBuf::from("runs").join(if m.quick { "study-quick" } else { "study" })),
         plan,
         report,
-        jobs,
-        threads,
-        quick,
-        exe,
+        jobs: m.jobs,
+        threads: m.threads,
+        quick: m.quick,
+        reuse_stale: m.reuse_stale,
     };
-    match crate::study::run(&options) {
-        Ok((study, path)) => {
-            let runs: usize = study.problems.iter().map(|p| p.rows.len()).sum();
-            let failed: usize = study
-                .problems
-                .iter()
-                .flat_map(|p| &p.rows)
-                .filter(|r| r.failed.is_some())
-                .count();
-            let line = format!(
-                "study: {} problems, {runs} runs, {failed} failed, {:.0} s; {}\n",
-                study.problems.len(),
-                study.wall_seconds,
-                path.display()
-            );
-            matrix_done(&line, failed)
-        }
-        Err(report) => {
-            eprint!("{report}");
-            exit::INVALID_INPUT
-        }
-    }
+    let (study, path) = crate::study::run(&options)?;
+    let rows = || study.problems.iter().flat_map(|p| &p.rows);
+    let failed = rows().filter(|r| r.failed.is_some()).count();
+    let line = format!(
+        "study: {} problems, {} runs, {failed} failed, {:.0} s; {}\n",
+        study.problems.len(),
+        rows().count(),
+        study.wall_seconds,
+        path.display()
+    );
+    matrix_done(line, failed)
 }
 
-fn campaign(file: &std::path::Path, jobs: usize, threads: Option<usize>, output: Option<PathBuf>, quick: bool) -> u8 {
+fn campaign(file: &Path, m: Matrix, output: Option<PathBuf>) -> Result<String, Error> {
     use crate::campaign::{runner, Campaign};
-    let exe = match matrix_setup(jobs, threads) {
-        Ok(e) => e,
-        Err(code) => return code,
-    };
-    let c = match Campaign::load(file) {
-        Ok(c) => c,
-        Err(report) => {
-            eprint!("{report}");
-            return exit::INVALID_INPUT;
-        }
-    };
+    let exe = m.executable()?;
+    let c = Campaign::load(file)?;
     let options = runner::Options {
         out: output.unwrap_or_else(|| PathBuf::from("runs").join(&c.name)),
-        jobs,
-        threads,
+        jobs: m.jobs,
+        threads: m.threads,
         exe,
-        quick,
+        quick: m.quick,
+        reuse_stale: m.reuse_stale,
     };
-    match runner::run(&c, &options) {
-        Ok(outcome) => {
-            let failed = outcome.failed();
-            let line = format!(
-                "campaign {}: {} members, {failed} failed; {}\n",
-                c.name,
-                outcome.members.len(),
-                options.out.join("campaign.csv").display()
-            );
-            matrix_done(&line, failed)
-        }
-        Err(report) => {
-            eprint!("{report}");
-            exit::INVALID_INPUT
-        }
-    }
+    let outcome = runner::run(&c, &options)?;
+    let failed = outcome.failed();
+    let line = format!(
+        "campaign {}: {} members, {failed} failed{}; {}\n",
+        c.name,
+        outcome.members.len(),
+        match outcome.stale() {
+            0 => String::new(),
+            n => format!(", {n} stale kept"),
+        },
+        options.out.join("campaign.csv").display()
+    );
+    matrix_done(line, failed)
 }
 
-fn render(paths: &[PathBuf], color: crate::render::ColorBy, out_path: &std::path::Path, width: u32) -> u8 {
-    let drawn = paths
+fn render(paths: &[PathBuf], color: crate::render::ColorBy, out_path: &Path, width: u32) -> Result<String, Error> {
+    let snapshots = paths
         .iter()
-        .map(|p| crate::io::read_snapshot(p).map_err(|e| e.to_string()))
-        .collect::<Result<Vec<_>, _>>()
-        .and_then(|s| crate::render::render(&s, color, width))
-        .and_then(|c| c.save_png(out_path));
-    report(drawn.map(|()| format!("wrote {}\n", out_path.display())))
-}
-
-/// The outcome of a file command (inspect, analyze, render): its text on
-/// stdout, or the error on stderr with exit code 1.
-fn report(outcome: Result<String, String>) -> u8 {
-    match outcome {
-        Ok(text) => {
-            out(&text);
-            exit::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            exit::INVALID_INPUT
-        }
-    }
+        .map(|p| crate::io::read_snapshot(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let canvas = crate::render::render(&snapshots, color, width)?;
+    canvas.save_png(out_path)?;
+    Ok(format!("wrote {}\n", out_path.display()))
 }
 
 /// Runs or resumes with the common options and maps the outcome to an exit code.
@@ -387,87 +388,80 @@ fn execute(
     args: &RunArgs,
     go: impl FnOnce(&crate::run::RunOptions) -> Result<crate::run::RunSummary, crate::run::RunError>,
 ) -> u8 {
-    if args.threads == Some(0) {
-        eprintln!("error: --threads must be at least 1");
-        return exit::USAGE;
-    }
-    let job = match crate::parallel::launcher::join(|k| std::env::var(k).ok()) {
-        Ok(job) => job,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return exit::USAGE;
-        }
+    let started = start_run(args).map(|options| {
+        let outcome = go(&options).map_err(Error::from);
+        (options.comm.clone(), outcome)
+    });
+    let (comm, outcome) = match started {
+        Ok(started) => started,
+        Err(e) => return finish(Err(e)),
     };
-    let comm = job.comm.clone();
     // Every rank has the same outcome; the first rank reports it.
-    let root = comm.is_root();
-    let interrupt = match crate::run::stop::Interrupt::install() {
-        Ok(i) => i,
-        Err(e) => {
-            eprintln!("error: cannot install signal handlers: {e}");
-            return exit::RUN_FAILED;
-        }
+    let code = if comm.is_root() {
+        report_run(args, outcome)
+    } else {
+        exit::SUCCESS
     };
-    let options = crate::run::RunOptions {
+    // The job's status is the first rank's, on every rank.
+    comm.broadcast_text(0, &code.to_string())
+        .parse()
+        .unwrap_or(exit::FAILED)
+}
+
+/// The options of a run: the MPI job joined, the signal handlers installed.
+fn start_run(args: &RunArgs) -> Result<crate::run::RunOptions, Error> {
+    if args.threads == Some(0) {
+        return Err(Error::Usage("--threads must be at least 1".into()));
+    }
+    let job = crate::parallel::launcher::join(|k| std::env::var(k).ok()).map_err(|e| Error::Usage(e.to_string()))?;
+    let interrupt = crate::run::stop::Interrupt::install()
+        .map_err(|e| Error::Failed(format!("cannot install signal handlers: {e}")))?;
+    Ok(crate::run::RunOptions {
         output: args.output.clone(),
         checkpoint_dir: args.checkpoint_dir.clone(),
         threads: args.threads,
         force: args.force,
         max_walltime: args.max_walltime,
         interrupt: Some(interrupt),
-        comm: comm.clone(),
-    };
-    let outcome = go(&options);
-    let code = if root { report_run(args, outcome) } else { exit::SUCCESS };
-    // The job's status is the first rank's, on every rank.
-    comm.broadcast_text(0, &code.to_string())
-        .parse()
-        .unwrap_or(exit::RUN_FAILED)
+        comm: job.comm.clone(),
+    })
 }
 
 /// Prints what a run or resume did and maps it to an exit code.
-fn report_run(args: &RunArgs, outcome: Result<crate::run::RunSummary, crate::run::RunError>) -> u8 {
-    use crate::run::RunError;
-    match outcome {
-        Ok(summary) => {
-            out(&format!(
-                "{}: {} particles, {} steps to t = {:e} s, {} snapshots in {}/ ({:.2} s, {:.3e} particle-steps/s)\n",
-                summary.name,
-                summary.particles,
-                summary.steps,
-                summary.time,
-                summary.snapshots,
-                summary.output_dir.display(),
-                summary.wall_seconds,
-                summary.particle_steps_per_second()
-            ));
-            if args.stats {
-                out(&summary.stats());
-            }
-            match &summary.stopped {
-                Some(reason) => {
-                    eprintln!(
-                        "stopped early ({reason}); continue with `ejecta resume {}`",
-                        summary.checkpoint_dir.display()
-                    );
-                    exit::STOPPED
-                }
-                None => exit::SUCCESS,
-            }
-        }
-        Err(RunError::Invalid(report)) => {
-            eprint!("{report}");
-            exit::INVALID_INPUT
-        }
-        Err(e @ (RunError::OutputInUse(_) | RunError::Resume(_))) => {
-            eprintln!("error: {e}");
-            exit::INVALID_INPUT
-        }
+fn report_run(args: &RunArgs, outcome: Result<crate::run::RunSummary, Error>) -> u8 {
+    let summary = match outcome {
+        Ok(summary) => summary,
         Err(e) => {
-            tracing::error!("{e}");
-            eprintln!("error: {e}");
-            exit::RUN_FAILED
+            if e.exit_code() == exit::FAILED {
+                tracing::error!("{e}");
+            }
+            print_error(&e);
+            return e.exit_code();
         }
+    };
+    out(&format!(
+        "{}: {} particles, {} steps to t = {:e} s, {} snapshots in {}/ ({:.2} s, {:.3e} particle-steps/s)\n",
+        summary.name,
+        summary.particles,
+        summary.steps,
+        summary.time,
+        summary.snapshots,
+        summary.output_dir.display(),
+        summary.wall_seconds,
+        summary.particle_steps_per_second()
+    ));
+    if args.stats {
+        out(&summary.stats());
+    }
+    match &summary.stopped {
+        Some(reason) => {
+            eprintln!(
+                "stopped early ({reason}); continue with `ejecta resume {}`",
+                summary.checkpoint_dir.display()
+            );
+            exit::STOPPED
+        }
+        None => exit::SUCCESS,
     }
 }
 

@@ -2,8 +2,12 @@
 //! rectangles and discs, anti-aliased text (ab_glyph, a TrueType font from
 //! the system), and PNG output.
 
+use crate::error::Error;
 use ab_glyph::{Font, FontVec, PxScale, ScaleFont};
 use std::path::Path;
+
+/// The largest picture drawn: 100 million pixels, 300 MB of RGB.
+pub const MAX_PIXELS: u64 = 100_000_000;
 
 pub type Rgb = [u8; 3];
 
@@ -26,22 +30,29 @@ const FONTS: &[&str] = &[
     "/Library/Fonts/Arial.ttf",
 ];
 
-fn load_font() -> Result<FontVec, String> {
+fn load_font() -> Result<FontVec, Error> {
     let env = std::env::var("EJECTA_FONT").ok();
     let candidates: Vec<&str> = env.iter().map(String::as_str).chain(FONTS.iter().copied()).collect();
     for path in &candidates {
         if let Ok(bytes) = std::fs::read(path) {
-            return FontVec::try_from_vec(bytes).map_err(|e| format!("the font {path} cannot be read: {e}"));
+            return FontVec::try_from_vec(bytes).map_err(|e| Error::io("read the font", Path::new(path), e));
         }
     }
-    Err(format!(
+    Err(Error::Failed(format!(
         "no TrueType font for the labels (looked for {}); install fonts-dejavu-core or set EJECTA_FONT to a .ttf file",
         candidates.join(", ")
-    ))
+    )))
 }
 
 impl Canvas {
-    pub fn new(width: u32, height: u32) -> Result<Canvas, String> {
+    pub fn new(width: u32, height: u32) -> Result<Canvas, Error> {
+        let pixels = u64::from(width) * u64::from(height);
+        if pixels > MAX_PIXELS {
+            return Err(Error::invalid(format!(
+                "a {width} × {height} picture has {pixels} pixels, more than the limit of {MAX_PIXELS}; \
+                 draw fewer snapshots at once or a smaller --width"
+            )));
+        }
         Ok(Canvas {
             width,
             height,
@@ -137,8 +148,8 @@ impl Canvas {
         }
     }
 
-    pub fn save_png(&self, path: &Path) -> Result<(), String> {
-        let fail = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
+    pub fn save_png(&self, path: &Path) -> Result<(), Error> {
+        let fail = |e: &dyn std::fmt::Display| Error::io("write", path, e);
         let mut bytes = Vec::new();
         {
             let mut enc = png::Encoder::new(&mut bytes, self.width, self.height);

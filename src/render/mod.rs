@@ -13,7 +13,11 @@ pub mod plot;
 pub use canvas::Canvas;
 use canvas::{Rgb, BLACK, GREY};
 
+use crate::error::Error;
 use crate::io::Snapshot;
+
+/// The widest panel `render` draws, in pixels.
+pub const MAX_PANEL_WIDTH: u32 = 8192;
 
 /// What colours the particles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -103,20 +107,22 @@ struct Points {
     radius: f64,
 }
 
-fn field<'a>(s: &'a Snapshot, name: &str) -> Result<&'a [f64], String> {
-    s.f64_field(name)
-        .map(|(d, _)| d)
-        .ok_or_else(|| format!("the snapshot has no {name} field (check `output {{ fields [...] }}`)"))
+fn field<'a>(s: &'a Snapshot, name: &str) -> Result<&'a [f64], Error> {
+    s.f64_field(name).map(|(d, _)| d).ok_or_else(|| {
+        Error::invalid(format!(
+            "the snapshot has no {name} field (check `output {{ fields [...] }}`)"
+        ))
+    })
 }
 
-fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
+fn points(s: &Snapshot, by: ColorBy) -> Result<Points, Error> {
     let x = field(s, "Coordinates")?;
     let h = field(s, "SmoothingLength")?;
     // Colour classes: materials, or bodies.
     let id_field = if by == ColorBy::Body { "BodyID" } else { "MaterialID" };
     let material = s
         .u32_field(id_field)
-        .ok_or_else(|| format!("the snapshot has no {id_field} field"))?;
+        .ok_or_else(|| Error::invalid(format!("the snapshot has no {id_field} field")))?;
     let n = h.len();
     let value: Vec<f64> = match by {
         ColorBy::Material | ColorBy::Body => material.iter().map(|&m| f64::from(m)).collect(),
@@ -153,10 +159,16 @@ fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
         }
         _ => (0..n).collect(),
     };
+    // A 1D panel is a profile: of the coloured field, or of the density
+    // when the colour is a class (material, body).
+    let profile = match by {
+        ColorBy::Material | ColorBy::Body if dim == 1 => field(s, "Density")?,
+        _ => &value[..],
+    };
     let mut xy: Vec<(f64, f64)> = keep
         .iter()
         .map(|&i| match dim {
-            1 => (x[3 * i], value[i]),
+            1 => (x[3 * i], profile[i]),
             2 => (x[3 * i], x[3 * i + 1]),
             _ => (x[3 * i], x[3 * i + 2]),
         })
@@ -178,9 +190,14 @@ fn points(s: &Snapshot, by: ColorBy) -> Result<Points, String> {
 }
 
 /// Renders `snapshots` side by side, `panel` pixels wide each.
-pub fn render(snapshots: &[Snapshot], by: ColorBy, panel: u32) -> Result<Canvas, String> {
+pub fn render(snapshots: &[Snapshot], by: ColorBy, panel: u32) -> Result<Canvas, Error> {
     if snapshots.is_empty() {
-        return Err("no snapshot to render".into());
+        return Err(Error::invalid("no snapshot to render"));
+    }
+    if panel > MAX_PANEL_WIDTH {
+        return Err(Error::Usage(format!(
+            "--width {panel} is wider than the limit of {MAX_PANEL_WIDTH} pixels"
+        )));
     }
     let sets: Vec<Points> = snapshots.iter().map(|s| points(s, by)).collect::<Result<_, _>>()?;
     // Shared bounds and colour scale over all panels.
@@ -202,9 +219,20 @@ pub fn render(snapshots: &[Snapshot], by: ColorBy, panel: u32) -> Result<Canvas,
             }
         }
     }
-    if !(b.0 < b.1 && b.2 < b.3) {
-        return Err("the snapshots hold no particles to draw".into());
+    if !(b.0.is_finite() && b.2.is_finite() && b.1.is_finite() && b.3.is_finite()) {
+        return Err(Error::invalid("the snapshots hold no particles to draw"));
     }
+    // A uniform profile or a single particle still gets a frame around it.
+    let pad = |lo: f64, hi: f64| {
+        let half = 0.5 * lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+        if lo < hi {
+            (lo, hi)
+        } else {
+            (lo - half, hi + half)
+        }
+    };
+    let ((x_lo, x_hi), (y_lo, y_hi)) = (pad(b.0, b.1), pad(b.2, b.3));
+    let b = (x_lo, x_hi, y_lo, y_hi);
     let (span_x, span_y) = (b.1 - b.0, b.3 - b.2);
     let plot_w = panel.max(100) - 20;
     let one_d = snapshots[0].header.dimension == 1;

@@ -2,6 +2,7 @@
 //! `ejecta analyze`: linear or logarithmic axes with labelled ticks.
 
 use super::canvas::{Canvas, Rgb, BLACK, GREY};
+use crate::error::Error;
 
 /// One data series.
 pub struct Series<'a> {
@@ -61,7 +62,7 @@ fn tick_label(v: f64, log: bool) -> String {
 }
 
 /// Draws the series into a `width` × `height` picture.
-pub fn plot(series: &[Series], axes: &Axes, width: u32, height: u32) -> Result<Canvas, String> {
+pub fn plot(series: &[Series], axes: &Axes, width: u32, height: u32) -> Result<Canvas, Error> {
     let tx = |x: f64| if axes.log_x { x.log10() } else { x };
     let ty = |y: f64| if axes.log_y { y.log10() } else { y };
     let pts = || {
@@ -76,7 +77,7 @@ pub fn plot(series: &[Series], axes: &Axes, width: u32, height: u32) -> Result<C
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
     if !(x0.is_finite() && y0.is_finite()) {
-        return Err(format!("no data to plot for `{}`", axes.title));
+        return Err(Error::invalid(format!("no data to plot for `{}`", axes.title)));
     }
     if x1 <= x0 {
         (x0, x1) = (x0 - 0.5, x1 + 0.5);

@@ -8,11 +8,13 @@
 //! recommendation, and an error-against-cost plot (`report`).
 
 pub mod pareto;
+pub mod provenance;
 pub mod report;
 
 use crate::analysis::measure::{ErrorOf, Measure};
 use crate::campaign::runner::{self, Status};
 use crate::campaign::Campaign;
+use crate::error::Error;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -30,6 +32,8 @@ pub struct Options {
     pub threads: Option<usize>,
     pub quick: bool,
     pub exe: PathBuf,
+    /// Keep runs of another revision or configuration, marked stale.
+    pub reuse_stale: bool,
 }
 
 /// One member of a problem's campaign, as the report sees it.
@@ -50,6 +54,8 @@ pub struct Row {
     pub error: f64,
     /// Why the run or its measure failed.
     pub failed: Option<String>,
+    /// Why a kept result is stale (another revision or configuration).
+    pub stale: Option<String>,
     /// The run the others' errors are taken against (`ErrorOf::AgainstFinest`).
     pub reference: bool,
 }
@@ -69,18 +75,18 @@ pub struct Study {
 }
 
 /// The campaign files of a plan directory, in name order.
-fn plan(dir: &Path) -> Result<Vec<Campaign>, String> {
+fn plan(dir: &Path) -> Result<Vec<Campaign>, Error> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| format!("cannot read the study plan {}: {e}", dir.display()))?
+        .map_err(|e| Error::io("read the study plan", dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "ejc"))
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(format!(
+        return Err(Error::invalid(format!(
             "the study plan {} holds no campaign files (*.ejc)",
             dir.display()
-        ));
+        )));
     }
     let mut campaigns = Vec::new();
     let mut errors = String::new();
@@ -92,18 +98,26 @@ fn plan(dir: &Path) -> Result<Vec<Campaign>, String> {
                 Measure::NAMES.join(", ")
             )),
             Ok(c) => campaigns.push(c),
-            Err(e) => errors.push_str(&e),
+            Err(e @ (Error::Io { .. } | Error::Storage(_))) => return Err(e),
+            Err(e) => errors.push_str(&with_newline(e.to_string())),
         }
     }
     if errors.is_empty() {
         Ok(campaigns)
     } else {
-        Err(errors)
+        Err(Error::Diagnostics(errors))
     }
 }
 
 /// Runs the study and writes its report; returns the report's path.
-pub fn run(o: &Options) -> Result<(Study, PathBuf), String> {
+fn with_newline(mut text: String) -> String {
+    if !text.ends_with('\n') {
+        text.push('\n');
+    }
+    text
+}
+
+pub fn run(o: &Options) -> Result<(Study, PathBuf), Error> {
     let campaigns = plan(&o.plan)?;
     let start = Instant::now();
     let mut problems = Vec::new();
@@ -118,6 +132,7 @@ pub fn run(o: &Options) -> Result<(Study, PathBuf), String> {
                 threads: o.threads,
                 exe: o.exe.clone(),
                 quick: o.quick,
+                reuse_stale: o.reuse_stale,
             },
         )?;
         let measure = c.measure.expect("checked by plan");
@@ -155,6 +170,10 @@ fn rows(c: &Campaign, measure: Measure, out: &Path, members: &[(crate::campaign:
                 .iter()
                 .map(|&n| (n.to_string(), number(n)))
                 .collect();
+            let stale = match status {
+                Status::Stale(why) => Some(why.clone()),
+                _ => None,
+            };
             let failed = match status {
                 Status::Failed(why) => Some(why.clone()),
                 _ => summary
@@ -173,6 +192,7 @@ fn rows(c: &Campaign, measure: Measure, out: &Path, members: &[(crate::campaign:
                 figures,
                 error: f64::NAN,
                 failed,
+                stale,
                 reference: false,
             }
         })
