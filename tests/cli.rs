@@ -148,7 +148,13 @@ fn exit_codes_follow_the_documented_contract() {
     assert!(text(&missing).contains("no/such/file.ej"));
     let help = ejecta(&["--help"]);
     assert_eq!(help.status.code(), Some(0));
-    for code in ["0  success", "1  invalid input", "2  usage error", "3  failure", "4  the run stopped early"] {
+    for code in [
+        "0  success",
+        "1  invalid input",
+        "2  usage error",
+        "3  failure",
+        "4  the run stopped early",
+    ] {
         assert!(text(&help).contains(code), "--help documents `{code}`");
     }
 }

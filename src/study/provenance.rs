@@ -3,12 +3,13 @@
 //! the command. `scripts/check_results.sh` reads it back to tell whether a
 //! table still describes the code.
 
-/// `Provenance: revision R, YYYY-MM-DD, N cores (CPU), command: `...``.
+/// `Provenance: revision R, YYYY-MM-DDTHH:MM:SSZ, N cores (CPU), command: `...``,
+/// the format of `scripts/lib/provenance.sh`.
 pub fn line(command: &str) -> String {
     format!(
         "Provenance: revision {}, {}, {} cores ({}), command: `{command}`",
         crate::run::checkpoints::GIT_REVISION,
-        today(),
+        now_utc(),
         std::thread::available_parallelism().map_or(1, |n| n.get()),
         cpu_model()
     )
@@ -53,14 +54,15 @@ fn cpu_model() -> String {
         .unwrap_or_else(|| "unknown CPU".to_string())
 }
 
-/// Today's date (UTC) from the system clock, by the civil-from-days
-/// algorithm of H. Hinnant (proleptic Gregorian calendar).
-fn today() -> String {
+/// The time (UTC, ISO 8601) from the system clock; the date by the
+/// civil-from-days algorithm of H. Hinnant (proleptic Gregorian calendar).
+fn now_utc() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     let (y, m, d) = civil_from_days((secs / 86_400) as i64);
-    format!("{y:04}-{m:02}-{d:02}")
+    let t = secs % 86_400;
+    format!("{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z", t / 3600, t / 60 % 60, t % 60)
 }
 
 fn civil_from_days(days: i64) -> (i64, u32, u32) {
