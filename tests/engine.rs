@@ -249,3 +249,96 @@ fn a_run_never_overwrites_another_runs_snapshots() {
     let o = ejecta(&other);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
 }
+
+/// `ejecta run` of the quick start with one override into a fresh
+/// directory, which must end within a minute.
+fn run_within_a_minute(sets: &[&str]) -> (tempfile::TempDir, std::process::Output) {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, checkpoints) = (dir.path().join("out"), dir.path().join("checkpoints"));
+    let mut args = vec![
+        "run",
+        "-q",
+        "workflows/quickstart.ej",
+        "--output",
+        out.to_str().unwrap(),
+        "--checkpoint-dir",
+        checkpoints.to_str().unwrap(),
+    ];
+    for set in sets {
+        args.extend(["--set", set]);
+    }
+    let o = common::wait_within(common::spawn_piped(&args), 60);
+    (dir, o)
+}
+
+/// A first step that is itself ~0 collapses against the absolute floor
+/// (1e-12 of the end time) at once, naming the particle, step and time;
+/// a snapshot cadence below that floor is refused before the run starts.
+#[test]
+fn runs_that_would_never_end_stop_at_once() {
+    for set in ["run.cfl=1e-300", "simulation.gravity=(1e200) m/s2"] {
+        let (_dir, o) = run_within_a_minute(&[set]);
+        let msg = text(&o);
+        assert_eq!(o.status.code(), Some(3), "{set}: {msg}");
+        for part in [
+            "time step collapsed",
+            "at particle",
+            "body `left`",
+            "at step 0",
+            "time 0e0 s",
+        ] {
+            assert!(msg.contains(part), "{set}: message lacks `{part}`: {msg}");
+        }
+    }
+    let (dir, o) = run_within_a_minute(&["output.every=1e-300"]);
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert!(
+        msg.contains("output.every = 1e-300 s is shorter than the shortest step a run takes")
+            && msg.contains("2e-13 s"),
+        "{msg}"
+    );
+    assert!(!dir.path().join("out/snapshot_0000.h5").exists());
+}
+
+/// A body that holds no particle (wholly inside an earlier one) is a
+/// mistake in the workflow: exit 1, naming the body, not a failure of the
+/// run.
+#[test]
+fn a_body_with_no_particles_is_invalid_input() {
+    let (_dir, o) = run_within_a_minute(&["body.right.region.min=(-0.5)", "body.right.region.max=(-0.2)"]);
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert!(msg.contains("body `right`"), "{msg}");
+}
+
+/// Pressure and sound speed in a snapshot are the equation of state of the
+/// written density and internal energy, in both schemes.
+#[test]
+fn snapshot_pressure_is_the_eos_of_the_written_state() {
+    use ejecta::eos::EquationOfState;
+    for scheme in ["ssph", "disph"] {
+        let (_dir, out) = run(
+            "workflows/verification/hugoniot_al_1d.ej",
+            &[&format!("simulation.scheme={scheme}"), "run.end_time=0.4 us"],
+            &[],
+        );
+        let s = snapshot(&out, 2);
+        let config = ejecta::config::Config::from_ron(&s.resolved_config).unwrap();
+        let (rho, u) = (f64s(&s, "Density"), f64s(&s, "InternalEnergy"));
+        let (p, c) = (f64s(&s, "Pressure"), f64s(&s, "SoundSpeed"));
+        let material = s.u32_field("MaterialID").unwrap();
+        let mut worst = 0.0f64;
+        for i in 0..rho.len() {
+            let eos = &config.materials[material[i] as usize].eos;
+            let (pe, ce) = eos.pressure_and_sound_speed(rho[i], u[i]);
+            worst = worst
+                .max((p[i] - pe).abs() / pe.abs().max(1.0))
+                .max((c[i] - ce).abs() / ce);
+        }
+        println!("{scheme}: largest relative difference from the EOS {worst:e}");
+        assert!(worst <= 1e-12, "{scheme}: {worst:e}");
+        // The shock has passed: pressures well above zero exist.
+        assert!(p.iter().cloned().fold(0.0, f64::max) > 1e10, "{scheme}");
+    }
+}

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{copy_dir, ejecta, flip_byte, snapshot_files, text};
+use common::{copy_dir, ejecta, flip_byte, snapshot_files, spawn_piped, text, wait_within};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -682,4 +682,196 @@ fn immutable(dir: &Path, on: bool) -> bool {
         .stderr(Stdio::null())
         .status()
         .is_ok_and(|s| s.success())
+}
+
+const QUICKSTART: &str = "workflows/quickstart.ej";
+
+/// The quick start (with `sets`) run into a fresh scene.
+fn quickstart(sets: &[&str]) -> Scene {
+    let mut case = Case::new(QUICKSTART, &[]);
+    case.sets = sets.iter().map(|s| s.to_string()).collect();
+    run_to_end(&case, 2)
+}
+
+/// Every dataset of `b`'s snapshots is bit for bit `a`'s, with the same
+/// snapshot names, times and steps; only the provenance may differ.
+fn assert_same_datasets(a: &Path, b: &Path) {
+    let (na, nb) = (snapshot_files(a), snapshot_files(b));
+    assert_eq!(na, nb);
+    for name in &na {
+        let x = ejecta::io::read_snapshot(&a.join(name)).unwrap();
+        let y = ejecta::io::read_snapshot(&b.join(name)).unwrap();
+        assert_eq!(x.header.time.to_bits(), y.header.time.to_bits(), "{name}: time");
+        assert_eq!(x.header.step, y.header.step, "{name}: step");
+        let names = |s: &ejecta::io::Snapshot| s.fields.iter().map(|f| f.name.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&x), names(&y), "{name}");
+        for (f, g) in x.fields.iter().zip(&y.fields) {
+            let same = match (&f.column, &g.column) {
+                (ejecta::io::OwnedColumn::F64 { data: p, .. }, ejecta::io::OwnedColumn::F64 { data: q, .. }) => {
+                    p.len() == q.len() && p.iter().zip(q).all(|(u, v)| u.to_bits() == v.to_bits())
+                }
+                _ => f.column == g.column,
+            };
+            assert!(same, "{name}: dataset {} differs", f.name);
+        }
+    }
+}
+
+/// The documented way to extend a finished run: resuming it with a later
+/// end time gives the files of a run made to that end time directly.
+#[test]
+fn extending_a_finished_run_gives_the_direct_runs_files_bit_for_bit() {
+    let scene = quickstart(&[]);
+    assert_eq!(snapshot_files(&scene.out).len(), 5);
+    let o = resume(&scene, &["--set", "run.end_time=0.3"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let direct = quickstart(&["run.end_time=0.3"]);
+    let files = snapshot_files(&direct.out);
+    assert_eq!(files.len(), 7, "{files:?}");
+    assert_same_datasets(&direct.out, &scene.out);
+    let last = ejecta::io::read_snapshot(&direct.out.join(&files[6])).unwrap();
+    assert_eq!(last.header.time, 0.3);
+}
+
+/// A resume into a directory of another run's snapshots is refused, and a
+/// run checks every snapshot there, not only the first.
+#[test]
+fn snapshots_of_another_run_are_never_overwritten() {
+    let ours = quickstart(&[]);
+    let theirs = quickstart(&["body.left.density=2.0"]);
+    let before: Vec<Vec<u8>> = snapshot_files(&theirs.out)
+        .iter()
+        .map(|n| std::fs::read(theirs.out.join(n)).unwrap())
+        .collect();
+    let o = resume(
+        &ours,
+        &["--set", "run.end_time=0.3", "--output", theirs.out.to_str().unwrap()],
+    );
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert!(msg.contains("holds snapshots of a different run"), "{msg}");
+    assert!(msg.contains(&theirs.out.display().to_string()), "{msg}");
+    // One foreign snapshot among the run's own: `run` refuses and names it.
+    let mixed = Scene::new();
+    copy_dir(&ours.out, &mixed.out);
+    let foreign = mixed.out.join("snapshot_0003.h5");
+    std::fs::copy(theirs.out.join("snapshot_0003.h5"), &foreign).unwrap();
+    let args = Case::new(QUICKSTART, &[]).args(&mixed.out, &mixed.checkpoints, 2);
+    let o = ejecta(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert!(msg.contains(&foreign.display().to_string()), "{msg}");
+    let after: Vec<Vec<u8>> = snapshot_files(&theirs.out)
+        .iter()
+        .map(|n| std::fs::read(theirs.out.join(n)).unwrap())
+        .collect();
+    assert!(before == after, "another run's snapshots changed");
+    // The run's own snapshots are welcome: a resume into them succeeds.
+    let o = resume(
+        &ours,
+        &["--set", "run.end_time=0.25", "--output", ours.out.to_str().unwrap()],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+}
+
+/// Two runs into one snapshot directory, started together, with their own
+/// checkpoint directories: one refuses at once and names the other; the
+/// directory holds only the other's snapshots, and no temporary file.
+#[test]
+fn two_runs_into_one_output_directory_one_refuses() {
+    for attempt in 0..3 {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let args = |density: &str, checkpoints: &str| {
+            let c = dir.path().join(checkpoints);
+            let mut a = Case::new(QUICKSTART, &["run.end_time=1.0"]).args(&out, &c, 1);
+            a.extend(["--set".to_string(), format!("body.left.density={density}")]);
+            a
+        };
+        let (a, b) = (args("1.5", "ca"), args("2.5", "cb"));
+        let first = spawn_piped(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        let second = spawn_piped(&b.iter().map(String::as_str).collect::<Vec<_>>());
+        let (oa, ob) = (wait_within(first, 120), wait_within(second, 120));
+        let codes = (oa.status.code(), ob.status.code());
+        let (_, loser, density) = match codes {
+            (Some(0), Some(1)) => (&oa, &ob, "1.5"),
+            (Some(1), Some(0)) => (&ob, &oa, "2.5"),
+            _ => panic!("attempt {attempt}: exits {codes:?}\n{}\n{}", text(&oa), text(&ob)),
+        };
+        let msg = text(loser);
+        assert!(
+            msg.contains("another ejecta process (pid")
+                && msg.contains("simulation `sod_1d`")
+                && msg.contains(&format!("snapshot directory {}", out.display())),
+            "attempt {attempt}: {msg}"
+        );
+        let names = snapshot_files(&out);
+        assert_eq!(names.len(), 21, "{names:?}");
+        for name in &names {
+            let s = ejecta::io::read_snapshot(&out.join(name)).unwrap();
+            assert!(s.resolved_config.contains(&format!("uniform({density})")), "{name}");
+        }
+        let temporaries: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter(|n| n.ends_with(".tmp"))
+            .collect();
+        assert!(temporaries.is_empty(), "{temporaries:?}");
+    }
+}
+
+/// A checkpoint of another workflow copied into the directory under the
+/// highest step is reported and left alone; the run's own newest one is
+/// continued, to the files of the direct run.
+#[test]
+fn another_runs_checkpoint_is_not_continued() {
+    let scene = quickstart(&[]);
+    let other = quickstart(&["body.left.density=2.0"]);
+    let theirs = *checkpoint_steps(&other.checkpoints).last().unwrap();
+    let planted = scene.checkpoints.join("checkpoint_99999999.h5");
+    std::fs::copy(other.checkpoints.join(format!("checkpoint_{theirs:08}.h5")), &planted).unwrap();
+    let own = checkpoint_steps(&scene.checkpoints);
+    let o = resume(&scene, &["--set", "run.end_time=0.3"]);
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{msg}");
+    assert!(
+        msg.contains(&format!("{} is a checkpoint of another run", planted.display())),
+        "{msg}"
+    );
+    assert!(planted.exists(), "the other run's checkpoint was moved");
+    for s in own.iter().filter(|&&s| s != 99999999) {
+        let path = scene.checkpoints.join(format!("checkpoint_{s:08}.h5.superseded"));
+        assert!(!path.exists(), "{} set aside", path.display());
+    }
+    let direct = quickstart(&["run.end_time=0.3"]);
+    assert_same_datasets(&direct.out, &scene.out);
+}
+
+/// A FIFO, a directory or a link to a device named like the newest
+/// checkpoint does not block resume: each is set aside as damaged, and
+/// the run continues from its own newest checkpoint.
+#[test]
+fn special_files_named_like_checkpoints_are_set_aside() {
+    let scene = quickstart(&[]);
+    let fifo = scene.checkpoints.join("checkpoint_99999999.h5");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let dir = scene.checkpoints.join("checkpoint_99999998.h5");
+    std::fs::create_dir(&dir).unwrap();
+    let device = scene.checkpoints.join("checkpoint_99999997.h5");
+    std::os::unix::fs::symlink("/dev/zero", &device).unwrap();
+    let o = wait_within(
+        spawn_piped(&["resume", scene.checkpoints_str(), "--set", "run.end_time=0.25"]),
+        60,
+    );
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{msg}");
+    for (path, kind) in [(&fifo, "FIFO"), (&dir, "directory"), (&device, "device")] {
+        assert!(msg.contains(&format!("not a regular file (a {kind})")), "{kind}: {msg}");
+        let aside = PathBuf::from(format!("{}.damaged", path.display()));
+        assert!(aside.symlink_metadata().is_ok(), "{} not set aside", path.display());
+    }
+    let last = snapshot_files(&scene.out).pop().unwrap();
+    let s = ejecta::io::read_snapshot(&scene.out.join(last)).unwrap();
+    assert_eq!(s.header.time, 0.25);
 }

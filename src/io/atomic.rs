@@ -1,19 +1,26 @@
-//! Atomic file replacement: write `<path>.tmp` in the same directory, fsync
-//! it, rename it over `path`, fsync the directory. A failure leaves `path`
-//! as it was and removes the temporary file.
+//! Atomic file replacement: write a temporary file in the same directory,
+//! fsync it, rename it over `path`, fsync the directory. A failure leaves
+//! `path` as it was and removes the temporary file.
 
 use crate::parallel::comm::Comm;
 use std::ffi::OsString;
 use std::fs;
 use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::error::IoErrorKind;
 
-/// `<path>.tmp`.
+/// Temporary files made by this process so far.
+static TEMPORARIES: AtomicU64 = AtomicU64::new(0);
+
+/// `<path>.<pid>.<n>.tmp`, unique to this process and this write: two
+/// processes writing the same file never share a temporary one. The name
+/// ends in `.tmp`, so no listing of snapshots or checkpoints takes it.
 pub(crate) fn tmp_path(path: &Path) -> PathBuf {
+    let n = TEMPORARIES.fetch_add(1, Ordering::Relaxed);
     let mut name: OsString = path.as_os_str().to_owned();
-    name.push(".tmp");
+    name.push(format!(".{}.{n}.tmp", std::process::id()));
     PathBuf::from(name)
 }
 
@@ -74,7 +81,8 @@ where
         return write_atomically(path, write);
     }
     let dir = parent_dir(path);
-    let tmp = tmp_path(path);
+    // One name for all ranks: the first rank's.
+    let tmp = PathBuf::from(comm.broadcast_text(0, &tmp_path(path).display().to_string()));
     let root = comm.is_root();
     let created = if root {
         fs::create_dir_all(dir).and_then(|()| fs::File::create(&tmp).map(drop))

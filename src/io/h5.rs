@@ -49,10 +49,38 @@ pub(crate) fn create_file(path: &Path, comm: &Comm) -> hdf5::Result<File> {
 }
 
 /// Opens a file for reading; a missing or unreadable file gets the plain
-/// OS message rather than an HDF5 error stack.
+/// OS message rather than an HDF5 error stack. Only a regular file (or a
+/// link to one) is opened: a FIFO would block the open forever, and a
+/// directory or device is no data file. The first open does not block.
 pub(crate) fn open_file(path: &Path) -> Result<File, IoErrorKind> {
-    std::fs::File::open(path)?;
+    use std::os::unix::fs::OpenOptionsExt;
+    let probe = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)?;
+    let kind = probe.metadata()?.file_type();
+    if !kind.is_file() {
+        return Err(IoErrorKind::Invalid(format!(
+            "not a regular file (a {})",
+            file_kind(kind)
+        )));
+    }
     Ok(File::with_options().with_fapl(|p| p.file_locking(false)).open(path)?)
+}
+
+fn file_kind(kind: std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if kind.is_dir() {
+        "directory"
+    } else if kind.is_fifo() {
+        "FIFO"
+    } else if kind.is_socket() {
+        "socket"
+    } else if kind.is_block_device() || kind.is_char_device() {
+        "device"
+    } else {
+        "special file"
+    }
 }
 
 /// A group that keeps its links and attributes in creation order, so

@@ -19,7 +19,7 @@ pub use checkpoint::{
 };
 pub use error::{IoError, IoErrorKind};
 pub use snapshot::{
-    read_snapshot, write_shared_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField, Provenance, Snapshot,
-    SnapshotHeader,
+    read_snapshot, read_snapshot_config, write_shared_snapshot, write_snapshot, Column, Field, OwnedColumn, OwnedField,
+    Provenance, Snapshot, SnapshotHeader,
 };
 pub use xdmf::xdmf_path;

@@ -440,6 +440,17 @@ pub fn read_snapshot(path: &Path) -> Result<Snapshot, IoError> {
     read_hdf5(path).map_err(|kind| IoError::new(Action::ReadSnapshot, path, kind))
 }
 
+/// The resolved configuration a snapshot records, without reading its
+/// particle data.
+pub fn read_snapshot_config(path: &Path) -> Result<String, IoError> {
+    let read = || -> Result<String, IoErrorKind> {
+        let file = open_file(path)?;
+        let workflow = file.group("Workflow")?;
+        Ok(read_attr_str(&workflow, "ResolvedConfig")?)
+    };
+    read().map_err(|kind| IoError::new(Action::ReadSnapshot, path, kind))
+}
+
 pub(crate) fn invalid(msg: String) -> IoErrorKind {
     IoErrorKind::Invalid(msg)
 }

@@ -151,7 +151,7 @@ fn round_trip_1d_2d_3d_is_bitwise() {
         // The parent directory does not exist yet.
         let path = dir.path().join(format!("run{dim}/snapshot_0001.h5"));
         write(&path, &sample, &mats).unwrap();
-        assert!(!atomic::tmp_path(&path).exists());
+        assert_eq!(temporaries(path.parent().unwrap()), Vec::<String>::new());
 
         let snap = read_snapshot(&path).unwrap();
         assert_eq!(snap.header, sample.header);
@@ -279,7 +279,7 @@ fn xdmf_sidecar_references_every_dataset() {
     write(&path, &sample, &materials()).unwrap();
     let xmf_path = dir.path().join("snapshot_0007.xmf");
     assert_eq!(xdmf_path(&path), xmf_path);
-    assert!(!atomic::tmp_path(&xmf_path).exists());
+    assert_eq!(temporaries(dir.path()), Vec::<String>::new());
     let xmf = fs::read_to_string(&xmf_path).unwrap();
     assert!(xmf.contains("TopologyType=\"Polyvertex\" NumberOfElements=\"12\""));
     assert!(xmf.contains("GeometryType=\"XYZ\""));
@@ -396,7 +396,7 @@ fn write_into_read_only_directory_fails_cleanly() {
             assert!(matches!(err.kind(), IoErrorKind::Os(_)));
             assert!(std::error::Error::source(&err).is_some());
             assert!(!path.exists());
-            assert!(!atomic::tmp_path(&path).exists());
+            assert_eq!(temporaries(path.parent().unwrap()), Vec::<String>::new());
         }
         None => println!("note: cannot make a read-only directory here; sub-check skipped"),
     }
@@ -431,15 +431,17 @@ fn failed_write_keeps_the_earlier_snapshot() {
         "{err}"
     );
 
-    // The temporary file cannot be created: the target stays as it was.
-    let tmp = atomic::tmp_path(&path);
-    fs::create_dir(&tmp).unwrap();
-    let err = write(&path, &Sample::new(3, 9), &materials()).unwrap_err();
+    // The temporary file cannot be created (its name, longer than the
+    // target's, exceeds the file system's limit): the target stays as it was.
+    let long = dir.path().join(format!("snapshot_{}.h5", "1".repeat(240)));
+    fs::copy(&path, &long).unwrap();
+    let err = write(&long, &Sample::new(3, 9), &materials()).unwrap_err();
     assert!(err
         .to_string()
-        .starts_with(&format!("cannot write snapshot {}", path.display())));
-    assert_eq!(fs::read(&path).unwrap(), before);
-    fs::remove_dir(&tmp).unwrap();
+        .starts_with(&format!("cannot write snapshot {}", long.display())));
+    assert!(err.to_string().contains("File name too long"), "{err}");
+    assert_eq!(fs::read(&long).unwrap(), before);
+    assert_eq!(temporaries(dir.path()), Vec::<String>::new());
 
     // A later successful write replaces it.
     write(&path, &Sample::new(3, 9), &materials()).unwrap();
@@ -727,4 +729,41 @@ mod checkpoints {
             "",
         );
     }
+}
+
+/// Temporary files left in `dir`.
+fn temporaries(dir: &Path) -> Vec<String> {
+    fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
+
+#[test]
+fn temporary_names_are_unique_to_the_process_and_the_write() {
+    let path = Path::new("out/snapshot_0001.h5");
+    let (a, b) = (atomic::tmp_path(path), atomic::tmp_path(path));
+    assert_ne!(a, b);
+    let prefix = format!("out/snapshot_0001.h5.{}.", std::process::id());
+    for t in [&a, &b] {
+        let name = t.to_str().unwrap();
+        let n = name.strip_prefix(&prefix).and_then(|r| r.strip_suffix(".tmp"));
+        assert!(n.is_some_and(|n| n.parse::<u64>().is_ok()), "{name}");
+    }
+}
+
+/// A FIFO is refused without blocking the reader (opening one for reading
+/// waits for a writer); so are directories.
+#[test]
+fn only_regular_files_are_opened() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("snapshot_0001.h5");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+    let err = read_snapshot(&fifo).unwrap_err().to_string();
+    assert!(err.ends_with("not a regular file (a FIFO)"), "{err}");
+    let err = read_checkpoint(dir.path()).unwrap_err().to_string();
+    assert!(err.ends_with("not a regular file (a directory)"), "{err}");
 }

@@ -5,6 +5,7 @@
 
 use super::simulation::{Clamps, EngineState, Simulation};
 use super::RunError;
+use crate::config::Config;
 use crate::io::error::Action;
 use crate::io::{self, Checkpoint, CheckpointContent, Field, IoError, IoErrorKind, OwnedColumn, Value};
 use crate::kernel::Kernel;
@@ -21,13 +22,19 @@ pub fn checkpoint_path(dir: &Path, step: u64) -> PathBuf {
     dir.join(format!("checkpoint_{step:08}.h5"))
 }
 
-fn step_of(path: &Path) -> Option<u64> {
+/// The number of a file named `<prefix><digits>.h5`; `None` for anything
+/// else (temporary files, files set aside).
+pub fn numbered(path: &Path, prefix: &str) -> Option<u64> {
     let name = path.file_name()?.to_str()?;
-    let digits = name.strip_prefix("checkpoint_")?.strip_suffix(".h5")?;
+    let digits = name.strip_prefix(prefix)?.strip_suffix(".h5")?;
     if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
     digits.parse().ok()
+}
+
+fn step_of(path: &Path) -> Option<u64> {
+    numbered(path, "checkpoint_")
 }
 
 /// The checkpoint files in `dir`, newest (highest step) first. Temporary
@@ -124,6 +131,7 @@ impl Store {
         keep: u32,
         lineage: Vec<LineageEntry>,
         output_dir: PathBuf,
+        holder: &str,
         comm: &Comm,
     ) -> Result<Store, RunError> {
         if !comm.is_root() {
@@ -136,38 +144,13 @@ impl Store {
                 comm: comm.clone(),
             });
         }
-        let fail = |e: std::io::Error| RunError::Io(IoError::new(Action::WriteCheckpoint, dir, IoErrorKind::Os(e)));
-        fs::create_dir_all(dir).map_err(fail)?;
-        let lock_path = dir.join(".lock");
-        if !lock_path.exists() {
-            fs::File::create(&lock_path).map_err(fail)?;
-        }
-        // Locked through a read-only descriptor: nothing stays open for
-        // writing between checkpoints.
-        let lock = fs::File::open(&lock_path).map_err(fail)?;
-        match lock.try_lock() {
-            Ok(()) => {}
-            Err(fs::TryLockError::WouldBlock) => {
-                return Err(RunError::OutputInUse(format!(
-                    "another ejecta process is running with the checkpoint directory {}; \
-                     wait for it to end or use another directory",
-                    dir.display()
-                )))
-            }
-            // Some cluster file systems (Lustre without `flock`) have no
-            // locks: go on, but say that nothing guards the directory.
-            Err(fs::TryLockError::Error(e)) => tracing::warn!(
-                "cannot lock {} ({e}); nothing stops a second process from using {}",
-                lock_path.display(),
-                dir.display()
-            ),
-        }
+        let lock = super::lock::take(dir, ".lock", "checkpoint directory", holder, Action::WriteCheckpoint)?;
         Ok(Store {
             dir: dir.to_path_buf(),
             keep,
             lineage,
             output_dir,
-            _lock: Some(lock),
+            _lock: lock,
             comm: comm.clone(),
         })
     }
@@ -282,39 +265,79 @@ pub struct Found {
     pub checkpoint: Checkpoint,
     /// Newer files that failed verification, with the reason.
     pub damaged: Vec<(PathBuf, String)>,
+    /// Good checkpoints of another run in the directory, with its name:
+    /// never continued, never set aside.
+    pub foreign: Vec<(PathBuf, String)>,
+}
+
+/// The file in a checkpoint directory that names the run it belongs to:
+/// the resolved configuration of the last run that took the directory.
+const RUN_MARKER: &str = ".run";
+
+/// Records that `dir` belongs to the run of `config` (first rank only).
+pub fn mark(dir: &Path, config: &Config) -> Result<(), RunError> {
+    let path = dir.join(RUN_MARKER);
+    io::write_text_atomically(&path, &config.to_ron())
+        .map_err(|e| RunError::Io(IoError::new(Action::WriteCheckpoint, &path, e)))
+}
+
+/// The configuration of the run `dir` belongs to, if it records one
+/// (directories written before the marker existed do not).
+fn owner(dir: &Path) -> Option<Config> {
+    let text = fs::read_to_string(dir.join(RUN_MARKER)).ok()?;
+    Config::from_ron(&text).ok()
+}
+
+/// A checkpoint of the run `owner` belongs to it whatever its resumable
+/// settings (end time, cadences); anything else is another run's.
+fn of_run(owner: &Config, c: &Checkpoint) -> bool {
+    Config::from_ron(&c.resolved_config).is_ok_and(|own| super::resume::with_resumable(owner, &own) == own)
 }
 
 /// The newest checkpoint that verifies: `target` is a checkpoint directory
-/// or one file. Damaged files are reported and skipped. On several ranks
-/// each rank holds its share of the checkpoint (`read_checkpoint_share`).
+/// or one file. Damaged files are reported and skipped, and so are, in a
+/// directory that records its run (`mark`), the checkpoints of any other.
+/// On several ranks each rank holds its share of the checkpoint
+/// (`read_checkpoint_share`).
 pub fn newest_good(target: &Path, comm: &Comm) -> Result<Found, String> {
-    let candidates = if target.is_dir() {
+    let (candidates, run) = if target.is_dir() {
         let found = list(target);
         if found.is_empty() {
             return Err(format!("{} holds no checkpoint_<step>.h5 files", target.display()));
         }
-        found.into_iter().map(|(_, p)| p).collect()
+        (found.into_iter().map(|(_, p)| p).collect(), owner(target))
     } else if target.exists() {
-        vec![target.to_path_buf()]
+        (vec![target.to_path_buf()], None)
     } else {
         return Err(format!("{} does not exist", target.display()));
     };
     let mut damaged = Vec::new();
+    let mut foreign = Vec::new();
     for path in candidates {
         match io::read_checkpoint_share(&path, comm) {
+            Ok(checkpoint) if run.as_ref().is_some_and(|r| !of_run(r, &checkpoint)) => {
+                let name = checkpoint.str("Simulation").unwrap_or("?").to_string();
+                foreign.push((path, name));
+            }
             Ok(checkpoint) => {
                 return Ok(Found {
                     path,
                     checkpoint,
                     damaged,
+                    foreign,
                 })
             }
             Err(e) => damaged.push((path, e.to_string())),
         }
     }
-    let report: Vec<String> = damaged.iter().map(|(_, e)| format!("  {e}")).collect();
+    let mut report: Vec<String> = damaged.iter().map(|(_, e)| format!("  {e}")).collect();
+    report.extend(
+        foreign
+            .iter()
+            .map(|(p, name)| format!("  {}: a checkpoint of another run (simulation `{name}`)", p.display())),
+    );
     Err(format!(
-        "no good checkpoint in {}:\n{}",
+        "no good checkpoint of the run in {}:\n{}",
         target.display(),
         report.join("\n")
     ))

@@ -4,6 +4,7 @@
 //! schedule, progress reporting and failure diagnostics.
 
 pub mod checkpoints;
+mod lock;
 pub mod output;
 mod progress;
 pub mod resume;
@@ -13,6 +14,7 @@ pub mod stop;
 use crate::config::{Boundary, CheckpointCadence, Config, OutputCadence, Scheme as SchemeConfig, SsphDensity};
 use crate::eos::Eos;
 use crate::ic;
+use crate::io::error::Action;
 use crate::io::IoError;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};
 use crate::sph::density::Smoothing;
@@ -91,7 +93,8 @@ impl RunSummary {
 
 #[derive(Debug)]
 pub enum RunError {
-    /// The initial conditions cannot be built.
+    /// The run cannot start for a reason other than its input (threads
+    /// that cannot be started). Mistakes in the input are `Invalid`.
     Setup(String),
     /// The output directory holds another run's snapshots.
     OutputInUse(String),
@@ -103,7 +106,10 @@ pub enum RunError {
     Checkpoint(IoError),
     /// No checkpoint to continue from, or a change that a resume refuses.
     Resume(String),
-    /// The workflow with the overrides given on resume does not validate.
+    /// A mistake in the input: the workflow (with the overrides given on
+    /// resume) does not validate, or describes a scene that cannot be set
+    /// up (a body with no particles, a snapshot cadence below the shortest
+    /// step).
     Invalid(String),
 }
 
@@ -163,9 +169,6 @@ impl From<IoError> for RunError {
 pub fn run(workflow: &Workflow, options: &RunOptions) -> Result<RunSummary, RunError> {
     let c = &workflow.config;
     let output_dir = options.output.clone().unwrap_or_else(|| PathBuf::from(c.output_dir()));
-    if !options.force {
-        check_output_dir(&output_dir, c)?;
-    }
     let plan = Plan {
         output_dir,
         checkpoint_dir: options
@@ -312,7 +315,7 @@ fn describe<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>, 
         let body = &c.bodies[s.body[i] as usize];
         let material = &c.materials[s.material[i] as usize];
         text = format!(
-            "{} {} ({}) at particle {} (body `{}`, material `{}`, position {:?}) at step {}, time {:e} s",
+            "{} {} ({:e}) at particle {} (body `{}`, material `{}`, position {:?}) at step {}, time {:e} s",
             f.quantity, f.reason, f.value, s.id[i], body.name, material.name, s.pos[i], sim.step, sim.time
         );
     }
@@ -358,16 +361,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(SmoothedRadius::new::<D, K>()),
         },
     };
-    let mut store = collectively(
-        comm,
-        checkpoints::Store::open(
-            &plan.checkpoint_dir,
-            c.checkpoint.keep,
-            plan.lineage.clone(),
-            absolute(&plan.output_dir),
-            comm,
-        ),
-    )?;
+    let (_output_lock, mut store) = take_directories(workflow, options, plan)?;
     let dir = &plan.output_dir;
     let write = |sim: &mut Simulation<D, K, S>, index: u64| -> Result<(), RunError> {
         let t = Instant::now();
@@ -377,13 +371,14 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     };
     let (mut sim, mut schedule) = match &plan.resume {
         None => {
-            let cleared = if comm.is_root() {
-                clear_foreign_checkpoints(&plan.checkpoint_dir, c, options.force)
-            } else {
-                Ok(())
-            };
-            collectively(comm, cleared)?;
-            let generated = ic::generate_share::<D>(c, comm).map_err(RunError::Setup);
+            // Initial conditions fail on mistakes in the workflow (a body that
+            // holds no particle), so that is what the user is told.
+            let generated = ic::generate_share::<D>(c, comm).map_err(|m| {
+                RunError::Invalid(format!(
+                    "error: workflow `{}`: the initial conditions cannot be built: {m}\n",
+                    c.name
+                ))
+            });
             let (state, total) = collectively(comm, generated)?;
             tracing::info!(
                 "{}: {} particles, {}D, {} with {}",
@@ -450,7 +445,10 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         let (mut dt, limiter) = sim.stable_dt();
         min_time_step = min_time_step.min(dt);
         let dt0 = schedule.dt_initial;
-        let collapse = dt < c.run.dt_min.unwrap_or(0.0) || dt < 1e-6 * dt0 || !dt.is_finite() && dt0.is_finite();
+        // Relative to the first step, and absolute: a first step that is
+        // itself ~0 (cfl 1e-300, gravity 1e200) would never collapse.
+        let floor = c.run.dt_min.unwrap_or(0.0).max(time_floor(c));
+        let collapse = dt < floor || dt < 1e-6 * dt0 || !dt.is_finite() && dt0.is_finite();
         if collapse {
             let f = Failure {
                 index: limiter,
@@ -480,11 +478,16 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             OutputCadence::Time(every) => sim.time >= schedule.next_output as f64 * every,
             OutputCadence::Steps(k) => sim.step % k == 0,
         };
-        if due && sim.time < end {
-            let t = Instant::now();
-            write(&mut sim, schedule.snapshots)?;
-            snapshot_cost = t.elapsed().as_secs_f64();
-            schedule.snapshots += 1;
+        if due {
+            // An output due at the end is the final snapshot below; it is
+            // counted here all the same, so that a resume with a later end
+            // time takes the step a run to that end takes from here.
+            if !complete(&sim) {
+                let t = Instant::now();
+                write(&mut sim, schedule.snapshots)?;
+                snapshot_cost = t.elapsed().as_secs_f64();
+                schedule.snapshots += 1;
+            }
             schedule.next_output += 1;
         }
         if comm.is_root() {
@@ -585,6 +588,62 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     Ok(summary)
 }
 
+/// Locks the snapshot directory, then the checkpoint directory, for this
+/// run, so that of two runs started together into one directory one
+/// refuses before either writes; checks that the snapshot directory holds
+/// no other run's snapshots, clears (or refuses) another run's checkpoints
+/// on a fresh run, and records the run the checkpoint directory belongs to.
+fn take_directories(
+    workflow: &Workflow,
+    options: &RunOptions,
+    plan: &Plan,
+) -> Result<(Option<std::fs::File>, checkpoints::Store), RunError> {
+    let c = &workflow.config;
+    let comm = &options.comm;
+    check_cadence(c)?;
+    let run_id = plan.lineage.last().map_or("", |l| l.run_id.as_str());
+    let holder = lock::holder(&c.name, run_id, &plan.checkpoint_dir, &plan.output_dir);
+    let output_lock = if comm.is_root() {
+        let what = "snapshot directory";
+        lock::take(
+            &plan.output_dir,
+            ".snapshots.lock",
+            what,
+            &holder,
+            Action::WriteSnapshot,
+        )
+        .and_then(|l| {
+            if !options.force {
+                check_output_dir(&plan.output_dir, c, plan.resume.is_some())?;
+            }
+            Ok(l)
+        })
+    } else {
+        Ok(None)
+    };
+    let output_lock = collectively(comm, output_lock)?;
+    let store = checkpoints::Store::open(
+        &plan.checkpoint_dir,
+        c.checkpoint.keep,
+        plan.lineage.clone(),
+        absolute(&plan.output_dir),
+        &holder,
+        comm,
+    );
+    let store = collectively(comm, store)?;
+    let marked = if comm.is_root() {
+        let cleared = match plan.resume {
+            None => clear_foreign_checkpoints(&plan.checkpoint_dir, c, options.force),
+            Some(_) => Ok(()),
+        };
+        cleared.and_then(|()| checkpoints::mark(&plan.checkpoint_dir, c))
+    } else {
+        Ok(())
+    };
+    collectively(comm, marked)?;
+    Ok((output_lock, store))
+}
+
 /// The engine and counters stored in a checkpoint, for the resumed
 /// workflow (whose output cadence may have changed).
 fn restore<const D: usize, K: Kernel<D>, S: Scheme>(
@@ -645,6 +704,27 @@ fn describe_initial(c: &Config, f: &Failure) -> String {
     )
 }
 
+/// The shortest step a run may take: a fraction of the scene's own time
+/// scale, its end time. Below it a run would step forever at t ≈ 0.
+fn time_floor(c: &Config) -> f64 {
+    TIME_FLOOR_FRACTION * c.run.end_time
+}
+
+const TIME_FLOOR_FRACTION: f64 = 1e-12;
+
+/// A snapshot cadence below the time floor would land every step on an
+/// output time, and the run would write one snapshot per step forever.
+fn check_cadence(c: &Config) -> Result<(), RunError> {
+    match c.output.cadence {
+        OutputCadence::Time(every) if every < time_floor(c) || every.is_nan() => Err(RunError::Invalid(format!(
+            "error: output.every = {every:e} s is shorter than the shortest step a run takes \
+             ({TIME_FLOOR_FRACTION:e} × run.end_time = {:e} s); write snapshots less often\n",
+            time_floor(c)
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Kernel supports must stay below half a periodic box (minimum image).
 fn check_support_fits(c: &Config, h_max: f64, gamma: f64) -> Result<(), RunError> {
     let (Some(lo), Some(hi)) = (&c.domain.min, &c.domain.max) else {
@@ -653,7 +733,7 @@ fn check_support_fits(c: &Config, h_max: f64, gamma: f64) -> Result<(), RunError
     let hmax = h_max * gamma;
     for (a, b) in c.domain.boundary.iter().enumerate() {
         if *b == Boundary::Periodic && 2.0 * hmax >= hi[a] - lo[a] {
-            return Err(RunError::Setup(format!("the kernel support ({hmax:e} m) exceeds half the periodic box along axis {a} ({:e} m); use more particles or a smaller eta", hi[a] - lo[a])));
+            return Err(RunError::Invalid(format!("error: workflow `{}`: the kernel support ({hmax:e} m) exceeds half the periodic box along axis {a} ({:e} m); use more particles or a smaller eta\n", c.name, hi[a] - lo[a])));
         }
     }
     Ok(())
@@ -759,24 +839,39 @@ impl RunSummary {
 
 /// Refuses to overwrite snapshots that another configuration wrote: a rerun
 /// of the same workflow rewrites identical files, anything else would
-/// destroy results.
-fn check_output_dir(dir: &std::path::Path, config: &Config) -> Result<(), RunError> {
-    let first = output::snapshot_path(dir, 0);
-    if !first.exists() {
+/// destroy results. Every snapshot in `dir` is checked; a resume also
+/// accepts those of its own run before a change of its resumable settings.
+fn check_output_dir(dir: &std::path::Path, config: &Config, resumed: bool) -> Result<(), RunError> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
         return Ok(());
+    };
+    let mut names: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| output::snapshot_index(p).is_some())
+        .collect();
+    names.sort();
+    for path in names {
+        let theirs = crate::io::read_snapshot_config(&path)
+            .ok()
+            .and_then(|text| Config::from_ron(&text).ok());
+        let same = theirs.is_some_and(|s| {
+            if resumed {
+                resume::with_resumable(config, &s) == s
+            } else {
+                s == *config
+            }
+        });
+        if !same {
+            return Err(RunError::OutputInUse(format!(
+                "{} holds snapshots of a different run ({} was written by another workflow, or \
+                 with other settings); choose another directory with --output, or pass --force to replace them",
+                dir.display(),
+                path.display()
+            )));
+        }
     }
-    let same = crate::io::read_snapshot(&first)
-        .ok()
-        .and_then(|s| Config::from_ron(&s.resolved_config).ok())
-        .is_some_and(|c| c == *config);
-    if same {
-        return Ok(());
-    }
-    Err(RunError::OutputInUse(format!(
-        "{} holds snapshots of a different run (another workflow, or other settings); \
-         choose another directory with --output, or pass --force to replace them",
-        dir.display()
-    )))
+    Ok(())
 }
 
 /// `path` made absolute against the working directory (not resolved

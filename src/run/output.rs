@@ -5,6 +5,7 @@
 
 use super::simulation::Simulation;
 use crate::config::{Config, SNAPSHOT_FIELDS};
+use crate::eos::EquationOfState;
 use crate::io::{self, Field, IoError, Provenance, SnapshotHeader};
 use crate::kernel::Kernel;
 use crate::sph::Scheme;
@@ -13,6 +14,11 @@ use std::path::{Path, PathBuf};
 
 pub fn snapshot_path(dir: &Path, index: u64) -> PathBuf {
     dir.join(format!("snapshot_{index:04}.h5"))
+}
+
+/// The index of a file named `snapshot_<digits>.h5`.
+pub fn snapshot_index(path: &Path) -> Option<u64> {
+    super::checkpoints::numbered(path, "snapshot_")
 }
 
 fn by_id<T: Copy>(order: &[usize], v: &[T]) -> Vec<T> {
@@ -47,6 +53,12 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
     for (i, &id) in s.id.iter().enumerate() {
         order[id as usize - first] = i;
     }
+    // The equation of state of the written density and energy, not the
+    // predicted state the forces saw: a snapshot is self-consistent.
+    let (pressure, sound_speed): (Vec<f64>, Vec<f64>) = order
+        .iter()
+        .map(|&i| sim.eos[s.material[i] as usize].pressure_and_sound_speed(s.rho[i], s.u[i]))
+        .unzip();
     let coords = padded(&order, &s.pos);
     let vels = padded(&order, &s.vel);
     let scalars: Vec<(&str, Vec<f64>)> = vec![
@@ -54,8 +66,8 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
         ("Density", by_id(&order, &s.rho)),
         ("InternalEnergy", by_id(&order, &s.u)),
         ("SmoothingLength", by_id(&order, &s.h)),
-        ("Pressure", by_id(&order, &d.pressure)),
-        ("SoundSpeed", by_id(&order, &d.sound_speed)),
+        ("Pressure", pressure),
+        ("SoundSpeed", sound_speed),
         ("PeakPressure", by_id(&order, &s.peak_pressure)),
     ];
     let extra: Vec<(&str, Vec<f64>)> = sim

@@ -33,7 +33,7 @@ pub struct Resumed {
 }
 
 /// `stored` with the resumable settings taken from `new`.
-fn with_resumable(stored: &Config, new: &Config) -> Config {
+pub(super) fn with_resumable(stored: &Config, new: &Config) -> Config {
     let mut c = stored.clone();
     c.run.end_time = new.run.end_time;
     c.run.max_steps = new.run.max_steps;
@@ -82,6 +82,12 @@ pub fn prepare(
             Ok(to) => tracing::warn!("{why}; set aside as {} and falling back", to.display()),
             Err(e) => tracing::warn!("{why}; falling back (cannot rename it: {e})"),
         }
+    }
+    for (path, name) in found.foreign.iter().filter(|_| comm.is_root()) {
+        tracing::warn!(
+            "{} is a checkpoint of another run (simulation `{name}`); left as it is and not continued",
+            path.display()
+        );
     }
     let ck = found.checkpoint;
     let path = found.path;
@@ -134,8 +140,9 @@ pub fn prepare(
     // Newer checkpoints where this resume writes belong to a future it
     // replaces; elsewhere they stay as they are.
     let step = ck.u64("Step").map_err(resume_err)?;
+    let foreign: Vec<&PathBuf> = found.foreign.iter().map(|(p, _)| p).collect();
     for (s, newer) in checkpoints::list(checkpoint_dir.unwrap_or(&dir)) {
-        if s > step && comm.is_root() {
+        if s > step && comm.is_root() && !foreign.contains(&&newer) {
             match checkpoints::set_aside(&newer, "superseded") {
                 Ok(to) => tracing::warn!(
                     "{} is newer than the checkpoint resumed; set aside as {}",

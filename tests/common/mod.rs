@@ -4,7 +4,8 @@
 
 use ejecta::io::{read_snapshot, Snapshot};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -148,4 +149,30 @@ pub fn flip_byte(path: &Path, offset: u64) {
     f.read_exact(&mut b).unwrap();
     f.seek(SeekFrom::Start(offset)).unwrap();
     f.write_all(&[b[0] ^ 0x40]).unwrap();
+}
+
+/// `ejecta ARGS` in the background, its output kept.
+pub fn spawn_piped(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_ejecta"))
+        .args(args)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("ejecta starts")
+}
+
+/// Waits for `child` at most `secs` seconds; a process still running then
+/// is killed and the test fails (a hang).
+pub fn wait_within(mut child: Child, secs: u64) -> std::process::Output {
+    let deadline = Instant::now() + Duration::from_secs(secs);
+    while child.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            child.kill().unwrap();
+            let o = child.wait_with_output().unwrap();
+            panic!("still running after {secs} s:\n{}", text(&o));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
 }
