@@ -384,17 +384,17 @@ fn error_line(o: &Output) -> String {
 }
 
 /// Runs `workflow` with `sets` in one process and on 3 ranks: both must
-/// fail with exit 3 and the same error line, printed once, which must
+/// fail with exit `code` and the same error line, printed once, which must
 /// contain every one of `expected`.
-fn fails_alike_on_3_ranks(workflow: &str, sets: &[&str], expected: &[&str]) {
+fn fails_alike_on_3_ranks(workflow: &str, sets: &[&str], code: i32, expected: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let args = |d: &str| run_args(workflow, sets, &dir.path().join(d));
     let serial = output(0, &strs(&args("serial")));
-    assert_eq!(serial.status.code(), Some(3), "{}", text(&serial));
+    assert_eq!(serial.status.code(), Some(code), "{}", text(&serial));
     let line = error_line(&serial);
     assert!(expected.iter().all(|e| line.contains(e)), "{line}");
     let three = output(3, &strs(&args("three")));
-    assert_eq!(three.status.code(), Some(3), "{}", text(&three));
+    assert_eq!(three.status.code(), Some(code), "{}", text(&three));
     assert_eq!(error_line(&three), line);
     // Reported once, by the first rank.
     let count = String::from_utf8_lossy(&three.stderr).matches("error:").count();
@@ -408,6 +408,7 @@ fn a_failure_on_one_rank_is_reported_as_in_one_process() {
     fails_alike_on_3_ranks(
         "workflows/verification/sod_1d.ej",
         &["run.dt_min=1e-3", "body.right.pressure=100"],
+        3,
         &["time step collapsed", "at particle 795"],
     );
 }
@@ -416,11 +417,13 @@ fn a_failure_on_one_rank_is_reported_as_in_one_process() {
 fn an_initial_condition_error_on_another_rank_is_reported_as_in_one_process() {
     // Each rank builds only its share of the particles. The pressure turns
     // negative above y = 0.5: the first bad site in id order lies in the
-    // second rank's share, and the first rank must report it.
+    // second rank's share, and the first rank must report it, as the
+    // mistake in the input it is (exit 1).
     fails_alike_on_3_ranks(
         "tests/data/workflows/cold_flow_2d.ej",
         &["body.gas.pressure=\"1 - 2*y\""],
-        &["cannot set up the run", "[0.015625, 0.515625]"],
+        1,
+        &["the initial conditions cannot be built", "[0.015625, 0.515625]"],
     );
 }
 
@@ -436,4 +439,56 @@ fn an_energy_deposit_is_bitwise_on_2_and_3_ranks() {
         let out = run(ranks, workflow, &sets, &dir.path().join(format!("ranks{ranks}")));
         assert_same_run(&serial, &out, &format!("sedov quarter on {ranks} ranks"));
     }
+}
+
+/// A checkpoint that one rank cannot write ends every rank with the same
+/// error, promptly. The second rank runs in a private mount namespace in
+/// which the checkpoint directory is a read-only bind mount: the shared
+/// file is writable by the first rank only, as when one node loses write
+/// access to a file system. The first snapshot, written before, stays good.
+#[test]
+fn a_checkpoint_that_one_rank_cannot_write_ends_every_rank_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = ["run.end_time=0.15", "output.every=0.05", "checkpoint.every_steps=5"];
+    let mut args = run_args(SQUARE, &sets, dir.path());
+    args.extend(["--threads".to_string(), "1".to_string()]);
+    let checkpoints = dir.path().join("checkpoints");
+    std::fs::create_dir_all(&checkpoints).unwrap();
+    let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+    let d = checkpoints.display();
+    let script = format!(
+        "mount --bind {d} {d} && mount -o remount,ro,bind {d} && exec {EXE} {}",
+        quoted.join(" ")
+    );
+    let child = Command::new("mpirun")
+        .args(["-n", "1", EXE])
+        .args(&args)
+        .args([":", "-n", "1", "unshare", "-m", "sh", "-c", &script])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mpirun runs");
+    let o = common::wait_within(child, 120);
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{msg}");
+    let line = error_line(&o);
+    assert!(
+        line.contains("cannot write checkpoint")
+            && line.contains("on rank 1")
+            && line.contains("Read-only file system"),
+        "{msg}"
+    );
+    let names = std::fs::read_dir(&checkpoints)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok());
+    let left: Vec<String> = names.filter(|n| n.starts_with("checkpoint_")).collect();
+    assert!(left.is_empty(), "{left:?}");
+    assert_eq!(
+        read_snapshot(&dir.path().join("out/snapshot_0000.h5"))
+            .unwrap()
+            .header
+            .step,
+        0
+    );
 }

@@ -147,17 +147,23 @@ pub fn write_shared_checkpoint(path: &Path, content: &CheckpointContent, comm: &
         .particles
         .first()
         .map_or(0, |f| f.column.len() / f.column.width());
-    for f in content.particles {
-        if f.column.len() != rows * f.column.width() {
-            return Err(fail(IoErrorKind::Invalid(format!(
-                "particle field {} has {} values, expected {} × {}",
-                f.name,
-                f.column.len(),
-                rows,
-                f.column.width()
-            ))));
-        }
-    }
+    let checked = match content
+        .particles
+        .iter()
+        .find(|f| f.column.len() != rows * f.column.width())
+    {
+        Some(f) => Err(IoErrorKind::Invalid(format!(
+            "particle field {} has {} values, expected {} × {}",
+            f.name,
+            f.column.len(),
+            rows,
+            f.column.width()
+        ))),
+        None => Ok(()),
+    };
+    // Every rank learns of a failure on any, before the collective write
+    // that a rank returning alone would leave the others waiting in.
+    agree(comm, checked).map_err(fail)?;
     write_shared(path, comm, |tmp| write_hdf5(tmp, content, comm)).map_err(fail)
 }
 

@@ -262,11 +262,11 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             return self.evaluate_distributed();
         }
         self.prepare_evaluation();
-        let (s, d) = (&mut self.state, &mut self.derived);
         // The lists of this evaluation; the old ones are freed before a new
         // search so that only one set is alive at a time.
         let mut nb = Neighbours::default();
         for attempt in 0.. {
+            let (s, d) = (&mut self.state, &mut self.derived);
             let t = Instant::now();
             self.tree.refresh(&s.pos, &d.search_radius);
             let t1 = Instant::now();
@@ -288,21 +288,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             self.timings.density += t2.elapsed().as_secs_f64();
             match outcome {
                 Ok(()) => break,
-                Err(density::Overflow(list)) => {
-                    if attempt >= 12 {
-                        let i = list[0];
-                        return Err(Failure {
-                            index: i,
-                            quantity: "h",
-                            value: s.h[i],
-                            reason: H_RUNAWAY,
-                        });
-                    }
-                    tracing::debug!("{} particles outgrew their neighbour search; widening it", list.len());
-                    for i in list {
-                        d.search_radius[i] *= 1.5;
-                    }
-                }
+                Err(density::Overflow(list)) => self.widen_or_fail(attempt, &list, list[0] as u64)?,
             }
         }
         let t = Instant::now();
@@ -324,6 +310,33 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.finish_forces();
         self.timings.force += t.elapsed().as_secs_f64();
         check_finite(&self.state, &self.derived)
+    }
+
+    /// After a density pass in which the particles `overflow` (local
+    /// indices, ascending) outgrew their neighbour search: widen it, or
+    /// after `MAX_WIDENINGS` tries fail at `first`, the lowest such
+    /// particle on any rank (global index). Called by every rank together.
+    fn widen_or_fail(&mut self, attempt: u32, overflow: &[usize], first: u64) -> Result<(), Failure> {
+        if attempt >= MAX_WIDENINGS {
+            let mine = overflow
+                .first()
+                .filter(|&&i| (self.offset + i) as u64 == first)
+                .map_or(f64::NEG_INFINITY, |&i| self.state.h[i]);
+            return Err(Failure {
+                index: first as usize,
+                quantity: "h",
+                value: self.comm.max_f64(mine),
+                reason: H_RUNAWAY,
+            });
+        }
+        tracing::debug!(
+            "{} particles outgrew their neighbour search; widening it",
+            overflow.len()
+        );
+        for &i in overflow {
+            self.derived.search_radius[i] *= WIDENING;
+        }
+        Ok(())
     }
 
     /// Search radii, ring factors and scheme weights of this rank's
@@ -469,6 +482,11 @@ fn energy_scales(eos: &[Eos]) -> Vec<f64> {
         .map(|e| e.cold_energy_scale().map_or(0.0, |c2| COLD_ENERGY_FRACTION * c2))
         .collect()
 }
+
+/// A particle that outgrows its neighbour search has it widened by this
+/// factor, at most `MAX_WIDENINGS` times in one evaluation.
+const WIDENING: f64 = 1.5;
+const MAX_WIDENINGS: u32 = 12;
 
 const H_RUNAWAY: &str = "the smoothing length keeps growing (h runaway)";
 

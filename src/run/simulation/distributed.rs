@@ -376,21 +376,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             if first == u64::MAX {
                 break (halo, nb, at);
             }
-            if attempt >= 12 {
-                let mine = overflow
-                    .first()
-                    .filter(|&&i| (self.offset + i) as u64 == first)
-                    .map_or(f64::NEG_INFINITY, |&i| self.state.h[i]);
-                return Err(Failure {
-                    index: first as usize,
-                    quantity: "h",
-                    value: self.comm.max_f64(mine),
-                    reason: H_RUNAWAY,
-                });
-            }
-            for i in overflow {
-                self.derived.search_radius[i] *= 1.5;
-            }
+            self.widen_or_fail(attempt, &overflow, first)?;
             attempt += 1;
         };
         let t = Instant::now();
