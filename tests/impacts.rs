@@ -52,7 +52,7 @@ fn analyze(out: &Path) -> String {
 
 /// Al on Al at 5 km/s, planar 2D, 5 CPPR, to 0.9 s (the shock has passed
 /// d/a = 10). The planar impedance match bounds the contact pressure from
-/// above: 59.9 GPa (physics.md §1.1, computed); under-resolution lowers it.
+/// above: 59.9 GPa (docs/references.md §2, computed); under-resolution lowers it.
 /// A planar (cylindrical) shock decays more slowly than the benchmark's
 /// axisymmetric ones: n below their mean, 1.2.
 #[test]
@@ -91,7 +91,7 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
 
 /// Al on Al at 5 km/s in axisymmetric (r, z) geometry, 5 CPPR, to 0.9 s:
 /// the geometry of the benchmark's 2D codes, so P_cc and n are compared
-/// with their envelope (physics.md §1.1: 40.4 ± 6.2 GPa, n = 1.2 ± 0.1),
+/// with their envelope (docs/references.md §1: 40.4 ± 6.2 GPa, n = 1.2 ± 0.1),
 /// widened for the low resolution (under-resolution smears the shock and
 /// steepens the decay). DISPH, and standard SPH with the continuity
 /// density; SSPH with summed density is reported in docs/impacts.md.

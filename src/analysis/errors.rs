@@ -1,4 +1,4 @@
-//! Error metrics between particle data and reference solutions (physics.md §4.1:
+//! Error metrics between particle data and reference solutions (docs/references.md §7:
 //! `L1 = (1/N) Σ_i |q_i − q_exact(x_i)|` over particles, or over bins in 2D/3D).
 
 /// Mean of `|q_i − exact(x_i)|` over the particles with `window.0 <= x_i <= window.1`.

@@ -1,4 +1,4 @@
-//! Gresho–Chan vortex (physics.md §4.6): a stationary, rotating solution with `ρ = 1`
+//! Gresho–Chan vortex (docs/references.md §12): a stationary, rotating solution with `ρ = 1`
 //! in which the pressure gradient balances the centrifugal force,
 //! `dP/dr = ρ v_φ²/r`.
 

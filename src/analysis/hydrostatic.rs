@@ -1,4 +1,4 @@
-//! Metrics for the hydrostatic square test (physics.md §4.5): a dense square in
+//! Metrics for the hydrostatic square test (docs/references.md §11): a dense square in
 //! pressure equilibrium with its surroundings must keep its shape and a uniform
 //! pressure.
 

@@ -1,4 +1,4 @@
-//! Impact diagnostics (physics.md §1.1, Pierazzo et al. 2008): the peak
+//! Impact diagnostics (docs/references.md §1, Pierazzo et al. 2008): the peak
 //! shock pressure below the impact point, its contact mean P_cc and decay
 //! exponent n, crater depth and radius, ejected mass and the energy budget.
 //! Plain functions on snapshots; the scene's geometry comes from the

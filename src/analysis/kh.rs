@@ -1,6 +1,6 @@
 //! Kelvin–Helmholtz diagnostics for the McNally, Lyra & Passy (2012, ApJS 201, 18) test
 //! in the periodic unit box, with shear interfaces at y = 1/4 and y = 3/4 and a seeded
-//! mode of wavelength 1/2 (physics.md §4.4).
+//! mode of wavelength 1/2 (docs/references.md §10).
 
 use std::f64::consts::PI;
 
@@ -41,7 +41,7 @@ pub fn kh_linear_growth_rate(rho1: f64, rho2: f64, dv: f64, wavelength: f64) -> 
     k * dv.abs() * (rho1 * rho2).sqrt() / (rho1 + rho2)
 }
 
-/// Kelvin–Helmholtz time as physics.md §4.4 quotes it,
+/// Kelvin–Helmholtz time as docs/references.md §10 quotes it,
 /// `τ_KH = (ρ1 + ρ2) λ / (√(ρ1 ρ2) |Δv|) = 2π/σ` (≈ 1.06 for the McNally setup).
 pub fn kh_growth_time(rho1: f64, rho2: f64, dv: f64, wavelength: f64) -> f64 {
     2.0 * PI / kh_linear_growth_rate(rho1, rho2, dv, wavelength)
@@ -131,7 +131,7 @@ mod tests {
 
     #[test]
     fn growth_rate_of_the_mcnally_setup() {
-        // ρ1 = 1, ρ2 = 2, Δv = 1, λ = 1/2: σ = 4π √2/3, τ_KH ≈ 1.06 (physics.md §4.4).
+        // ρ1 = 1, ρ2 = 2, Δv = 1, λ = 1/2: σ = 4π √2/3, τ_KH ≈ 1.06 (docs/references.md §10).
         let sigma = kh_linear_growth_rate(1.0, 2.0, 1.0, 0.5);
         assert!((sigma - 4.0 * PI * 2.0_f64.sqrt() / 3.0).abs() < 1e-12);
         let tau = kh_growth_time(1.0, 2.0, -1.0, 0.5);

@@ -1,7 +1,7 @@
 //! Accuracy figures of a finished run of one of the shipped verification
 //! problems, read from its snapshot directory: what a campaign records per
 //! member and `ejecta study` trades against cost. Each measure knows its
-//! problem's exact or reference answer (physics.md §1.1, §4); the scene's
+//! problem's exact or reference answer (docs/references.md §1, §2, §7–§13); the scene's
 //! parameters that a campaign may vary (impact and flyer speeds, end time)
 //! are read from the resolved configuration in the snapshots.
 

@@ -1,4 +1,4 @@
-//! Reference solutions and error metrics for the verification tests (physics.md §4).
+//! Reference solutions and error metrics for the verification tests (docs/references.md §7–§13).
 //!
 //! Plain functions on slices, independent of the engine:
 //! - [`riemann`]: exact ideal-gas Riemann solver (Sod), also on a periodic tube;

@@ -458,7 +458,7 @@ mod tests {
         }
     }
 
-    /// physics.md §4.1 star states: [p*, u*, ρ*L, ρ*R, shock, head, tail].
+    /// docs/references.md §7 star states: [p*, u*, ρ*L, ρ*R, shock, head, tail].
     fn check_sod(gamma: f64, expected: [f64; 7]) {
         let (l, r) = sod();
         let s = solve(l, r, gamma).unwrap();

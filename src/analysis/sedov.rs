@@ -1,4 +1,4 @@
-//! Sedov–Taylor point explosion in a uniform, cold ideal gas (physics.md §4.2).
+//! Sedov–Taylor point explosion in a uniform, cold ideal gas (docs/references.md §8).
 //!
 //! The shock radius is `R(t) = ξ0 (E t²/ρ0)^{1/(ν+2)}` for planar (ν = 1, `E` the total
 //! over both sides), cylindrical (ν = 2, `E` per unit length) and spherical (ν = 3)
@@ -24,7 +24,7 @@
 //! `ξ0 = α^{−1/(ν+2)}`.
 
 /// `ξ0` for γ = 1.4 and 5/3, ν = 1, 2, 3, from [`sedov_xi0_numerical`] (converged to
-/// better than 1e-7; physics.md §4.2 quotes them to five figures).
+/// better than 1e-7; docs/references.md §8 quotes them to five figures).
 const XI0_TABLE: [(f64, [f64; 3]); 2] = [
     (1.4, [0.975_430_2, 1.004_021_6, 1.032_777_5]),
     (5.0 / 3.0, [1.183_704_0, 1.153_787_1, 1.151_666_4]),
@@ -220,7 +220,7 @@ pub fn shock_radius_binned(r: &[f64], rho: &[f64], rho0: f64, per_bin: usize) ->
 mod tests {
     use super::*;
 
-    /// physics.md §4.2 ξ0 table, reproduced by the integration to 2e-3.
+    /// docs/references.md §8 ξ0 table, reproduced by the integration to 2e-3.
     #[test]
     fn xi0_integration_reproduces_reference_table() {
         let reference = [(1.4, [0.9754, 1.0040, 1.0328]), (5.0 / 3.0, [1.1837, 1.1538, 1.1517])];

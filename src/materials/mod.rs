@@ -84,7 +84,7 @@ mod tests {
 
     #[test]
     fn bulk_sound_speeds_match_the_reference_table() {
-        // c0 = sqrt(A/rho0), physics.md §2.3.
+        // c0 = sqrt(A/rho0), docs/references.md §5.
         for (name, c0) in [
             ("aluminium", 5277.0),
             ("water", 1478.0),

@@ -7,7 +7,7 @@
 //!
 //! Y must stay positive: pressures below a per-material floor `p_min` are
 //! raised to it. The floor acts as a small background pressure at free
-//! surfaces, so its default is tiny (physics.md §3.3): 1e-8 of the EOS's
+//! surfaces, so its default is tiny (docs/references.md §6): 1e-8 of the EOS's
 //! bulk modulus scale for condensed matter, none for an ideal gas.
 
 use super::particles::{Derived, State};
