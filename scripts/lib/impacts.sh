@@ -1,9 +1,11 @@
 # Shared by scripts/seed_figures.sh and scripts/impact_production.sh: run an
 # impact scene with one scheme, analyse it, and print its table row.
 
-# prepare OUT: sets $out (the results folder) and $bin (a fresh release build).
+# prepare OUT: sets $out (the results folder), $bin (a fresh release build)
+# and $revision (the code's revision, scripts/lib/provenance.sh).
 prepare() {
   out=$1
+  revision=$(provenance_revision)
   mkdir -p "$out" docs/results
   cargo build --release --locked -q
   bin=target/release/ejecta
@@ -20,7 +22,7 @@ run() {
     set_scheme=(--set "simulation.scheme=ssph" --set "simulation.scheme.density=continuity")
   fi
   start=$(date +%s.%N)
-  rm -f "$dir/failed"
+  rm -f "$dir/failed" "$dir/revision"
   if ! "$bin" run -q "workflows/impacts/$scene.ej" --output "$dir" --checkpoint-dir "$dir/checkpoints" --force \
     "${set_scheme[@]}" "$@" ${extra[@]+"${extra[@]}"} > "$dir.log" 2>&1; then
     # A numerical failure is a result: the table shows it, the other runs go on.
@@ -29,6 +31,7 @@ run() {
   fi
   end=$(date +%s.%N)
   awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f\n", b - a }' > "$dir/wall_seconds"
+  echo "$revision" > "$dir/revision"
   "$bin" analyze "$dir" > /dev/null
   local note=""
   [ -f "$dir/failed" ] && note=" (stopped: $(cat "$dir/failed"))"
@@ -45,16 +48,20 @@ table_header() {
   echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 }
 
-# row NAME SCHEME: one table row from the run's log and report.
+# row NAME SCHEME: one table row from the run's log and report; a run made
+# by another revision than $revision (read back from an earlier invocation)
+# is marked stale with its revision.
 row() {
-  local d="$out/${1}_$2" t_end cppr particles steps
+  local d="$out/${1}_$2" t_end cppr particles steps made name=$1
+  made=$(cat "$d/revision" 2>/dev/null || echo unknown)
+  [ "$made" = "$revision" ] || name="$1 (stale: revision $made)"
   t_end=$(sed -n 's/.*to t = \([^ ]*\) s\..*/\1/p' "$d/impact_report.md")
   cppr=$(sed -n 's/.*, \([0-9.]*\) cells per projectile radius.*/\1/p' "$d/impact_report.md")
   particles=$(sed -n 's/.*: \([0-9]*\) particles, \([0-9]*\) steps.*/\1/p' "$d.log" | tail -1)
   steps=$(sed -n 's/.*: \([0-9]*\) particles, \([0-9]*\) steps.*/\2/p' "$d.log" | tail -1)
   if [ -f "$d/failed" ]; then
-    echo "| $1 | $2 | $cppr | | | $t_end s | stopped: $(cat "$d/failed") ||||||| $(cat "$d/wall_seconds") s |"
+    echo "| $name | $2 | $cppr | | | $t_end s | stopped: $(cat "$d/failed") ||||||| $(cat "$d/wall_seconds") s |"
     return
   fi
-  echo "| $1 | $2 | $cppr | $particles | $steps | $t_end s | $(cell "$d" "P_cc (") | $(cell "$d" "P_cc of the tracers" | sed 's/ (.*//') | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cat "$d/wall_seconds") s |"
+  echo "| $name | $2 | $cppr | $particles | $steps | $t_end s | $(cell "$d" "P_cc (") | $(cell "$d" "P_cc of the tracers" | sed 's/ (.*//') | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cat "$d/wall_seconds") s |"
 }

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Fails when a results table in docs/results/ no longer describes the code:
+# for each table it reads the provenance line (format: scripts/lib/provenance.sh)
+# and fails, naming the table, its revision and the changed files, when
+#   - the table has no provenance line;
+#   - it was made from a tree with uncommitted changes ("-dirty");
+#   - its revision is not in this clone (unknown, or cut off by a shallow clone);
+#   - the measured code changed between its revision and HEAD: src/, workflows/,
+#     the generating script and the inputs it names on a "# measures:" line.
+# The fix is to regenerate the table with the command its provenance names.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+
+# measured_paths COMMAND: what the table's numbers depend on.
+measured_paths() {
+  local script
+  echo src workflows
+  script=$(grep -o 'scripts/[A-Za-z0-9_./-]*\.sh' <<< "$1" | head -1)
+  [ -n "$script" ] || return 0
+  echo "$script"
+  [ -f "$script" ] || return 0
+  grep -o 'scripts/lib/[a-z_]*\.sh' "$script" | grep -v provenance.sh
+  sed -n 's/^# measures: *//p' "$script"
+}
+
+# check TABLE: prints why the table is stale and returns 1, or returns 0.
+check() {
+  local table=$1 line rev command changed
+  line=$(grep -m1 '^Provenance: revision ' "$table")
+  if [ -z "$line" ]; then
+    echo "$table: no provenance line (format: scripts/lib/provenance.sh); regenerate it"
+    return 1
+  fi
+  rev=$(sed -n 's/^Provenance: revision \([0-9a-f]*\)\(-dirty\)\{0,1\},.*/\1\2/p' <<< "$line")
+  command=$(sed -n 's/.*command: `\(.*\)`.*/\1/p' <<< "$line")
+  if [ -z "$rev" ] || [ -z "$command" ]; then
+    echo "$table: malformed provenance line: $line"
+    return 1
+  fi
+  if [[ $rev == *-dirty ]]; then
+    echo "$table: made from uncommitted changes (revision $rev); commit, then regenerate: $command"
+    return 1
+  fi
+  if ! git cat-file -e "$rev^{commit}" 2>/dev/null; then
+    if [ "$(git rev-parse --is-shallow-repository)" = true ]; then
+      echo "$table: revision $rev is not in this shallow clone; run \`git fetch --unshallow\` and check again"
+    else
+      echo "$table: revision $rev is unknown to git; regenerate: $command"
+    fi
+    return 1
+  fi
+  # shellcheck disable=SC2046
+  changed=$(git diff --name-only "$rev" HEAD -- $(measured_paths "$command"))
+  if [ -n "$changed" ]; then
+    echo "$table: the measured code changed since revision $rev:"
+    sed 's/^/    /' <<< "$changed"
+    echo "  regenerate: $command"
+    return 1
+  fi
+}
+
+status=0
+found=0
+for table in docs/results/*.md; do
+  [ -e "$table" ] || continue
+  found=1
+  check "$table" || status=1
+done
+[ "$found" = 1 ] || { echo "no tables in docs/results/"; exit 1; }
+[ "$status" = 0 ] && echo "every table in docs/results/ matches the measured code at HEAD"
+exit "$status"
