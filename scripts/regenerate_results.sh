@@ -2,11 +2,14 @@
 # Regenerates every table in docs/results/, in order, on a clean tree (so
 # that each records a revision without "-dirty"), and prints how long each
 # generator took. Commit the tables afterwards; scripts/check_results.sh
-# then passes. Measured on 2 cores (Xeon @ 2.6 GHz, shared):
-#   docs/results/stability.md            scripts/stability.sh              about 3 min
-#   docs/results/impacts.md              scripts/seed_figures.sh           about 5 min
-#   docs/results/impacts-production.md   scripts/impact_production.sh      about 30 min
-#   docs/results/speed-accuracy.md       ejecta study --jobs 2             about 45 min (--quick: 30 s)
+# then passes. Wall times on 2 cores (Intel Xeon @ 2.6 GHz, shared with
+# other work, so they vary):
+#   docs/results/stability.md            scripts/stability.sh           STABILITY_TIME
+#   docs/results/impacts.md              scripts/seed_figures.sh        about 2 min of runs (the
+#                                        table's wall column) after a release build
+#   docs/results/impacts-production.md   scripts/impact_production.sh   about 30 min (27 min of runs)
+#   docs/results/speed-accuracy.md       ejecta study --jobs 2          about 20 min (2462 s of runs
+#                                        over 2 jobs); with --quick about 30 s
 # --quick runs `ejecta study --quick` (24 runs) instead of the full study;
 # the table then says so in its provenance command.
 set -euo pipefail
@@ -15,7 +18,7 @@ study=(--jobs 2)
 if [ "${1:-}" = --quick ]; then
   study+=(--quick)
 fi
-if [ -n "$(git status --porcelain -- . ':(exclude)docs/results')" ]; then
+if [ -n "$(git status --porcelain -- ':/' ':(top,exclude)docs/results')" ]; then
   echo "the tree has uncommitted changes: commit them first, or every table records a -dirty revision" >&2
   exit 1
 fi

@@ -77,13 +77,17 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
         assert!((0.6..1.2).contains(&n), "{scheme}: n = {n}\n{report}");
         let depth = number(&row(&report, "crater depth"));
         let radius = number(&row(&report, "crater radius"));
+        let error = energy_error(&report);
+        println!(
+            "al_on_al_2d {scheme}: P_cc {:.2} GPa, n {n:.3}, crater depth {depth:.4e} m, radius {radius:.4e} m, energy error {error:.2e}",
+            p_cc / 1e9
+        );
         // The cavity is well formed: deeper than the projectile radius and wider.
         assert!(depth > 500.0 && radius > 500.0, "{scheme}: {depth} {radius}\n{report}");
         assert!(number(&row(&report, "ejected mass")) > 0.0);
-        let error = energy_error(&report);
         // SSPH's summed density is too low at free surfaces: cold material
         // there goes into tension, and raising its negative energies to 0
-        // adds energy (5.5 % here). DISPH conserves to a few 1e-3.
+        // adds energy. DISPH conserves to a few 1e-3.
         let bound = if scheme == "ssph" { 0.1 } else { 1e-2 };
         assert!(error.abs() < bound, "{scheme}: energy error {error}");
     }
@@ -97,9 +101,14 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
 /// density; SSPH with summed density is reported in docs/impacts.md.
 #[test]
 fn al_on_al_rz_contact_pressure_is_inside_the_benchmark_envelope() {
-    for sets in [
-        &["simulation.scheme=disph"][..],
-        &["simulation.scheme=ssph", "simulation.scheme.density=continuity"][..],
+    // With the energy error allowed: 3x the measured 3.4e-3 (DISPH) and
+    // 1.3e-3 (SSPH, continuity density).
+    for (sets, energy_bound) in [
+        (&["simulation.scheme=disph"][..], 1e-2),
+        (
+            &["simulation.scheme=ssph", "simulation.scheme.density=continuity"][..],
+            4e-3,
+        ),
     ] {
         let mut all: Vec<&str> = sets.to_vec();
         all.extend(["run.end_time=0.9 s", "output.every=0.15 s"]);
@@ -107,44 +116,79 @@ fn al_on_al_rz_contact_pressure_is_inside_the_benchmark_envelope() {
         let report = analyze(&out);
         let p_cc = number(&row(&report, "P_cc"));
         let n = number(&row(&report, "n (P"));
-        println!("al_on_al_rz {sets:?}: P_cc {p_cc} GPa, n {n}");
-        // Measured: 46.9 GPa, n 1.54 (disph); 45.2 GPa, n 1.56 (ssph, continuity).
+        let error = energy_error(&report);
+        println!("al_on_al_rz {sets:?}: P_cc {p_cc} GPa, n {n}, energy error {error:.2e}");
         assert!(
             (40.4 - 2.0 * 6.2..=40.4 + 2.0 * 6.2).contains(&p_cc),
             "{sets:?}: P_cc {p_cc}\n{report}"
         );
         assert!((1.1..1.8).contains(&n), "{sets:?}: n = {n}\n{report}");
-        let error = energy_error(&report);
-        assert!(error.abs() < 1e-2, "{sets:?}: energy error {error}");
+        assert!(error.abs() < energy_bound, "{sets:?}: energy error {error}");
     }
 }
 
 /// The glass sphere into water with gravity, and the vertical and oblique
-/// 3D scenes, run to their end times with both schemes and give a cavity.
+/// 3D scenes, run with both schemes, open a cavity: P_cc, the crater depth
+/// on the axis and the crater radius at the surface land within 25 % of the
+/// values measured when the bounds were set (the runs are deterministic;
+/// the band leaves room for changes to the schemes that move them). The 3D
+/// scenes run to 0.33 s, three times their default end time: at 0.11 s the
+/// projectile still fills the axis column and no cavity has opened yet.
 #[test]
-fn glass_on_water_and_3d_scenes_run_with_both_schemes() {
+fn glass_on_water_and_3d_scenes_open_a_cavity_with_both_schemes() {
     // Glass on water at half the default resolution (2.5 CPPR): a quarter
     // of the particles.
     let coarse: &[&str] = &[
         "body.projectile.lattice.spacing=0.4 mm",
         "body.water.lattice.spacing=0.4 mm",
     ];
-    for (workflow, sets, min_depth) in [
-        ("workflows/impacts/glass_on_water_2d.ej", coarse, 1e-3),
-        ("workflows/impacts/glass_on_water_rz.ej", coarse, 1e-3),
-        ("workflows/impacts/al_on_al_3d.ej", &[][..], 0.0),
-        ("workflows/impacts/al_on_al_3d_oblique.ej", &[][..], 0.0),
-    ] {
-        for scheme in ["ssph", "disph"] {
+    let longer: &[&str] = &["run.end_time=0.33 s", "output.every=0.033 s"];
+    // Measured P_cc (GPa), crater depth and radius (m), SSPH then DISPH.
+    type Measured = [[f64; 3]; 2];
+    let scenes: [(&str, &[&str], Measured); 4] = [
+        (
+            "workflows/impacts/glass_on_water_2d.ej",
+            coarse,
+            [[17.41, 7.943e-3, 7.437e-3], [15.06, 9.197e-3, 7.334e-3]],
+        ),
+        (
+            "workflows/impacts/glass_on_water_rz.ej",
+            coarse,
+            [[16.20, 10.27e-3, 5.407e-3], [13.54, 8.507e-3, 5.655e-3]],
+        ),
+        (
+            "workflows/impacts/al_on_al_3d.ej",
+            longer,
+            [[39.48, 390.7, 918.3], [37.48, 382.3, 949.7]],
+        ),
+        (
+            "workflows/impacts/al_on_al_3d_oblique.ej",
+            longer,
+            [[20.69, 427.8, 422.6], [18.04, 365.0, 406.6]],
+        ),
+    ];
+    for (workflow, sets, measured) in scenes {
+        for (scheme, expected) in ["ssph", "disph"].into_iter().zip(measured) {
             let mut all = vec![format!("simulation.scheme={scheme}")];
             all.extend(sets.iter().map(|s| s.to_string()));
             let refs: Vec<&str> = all.iter().map(String::as_str).collect();
             let (_dir, out) = run(workflow, &refs, &[]);
             let report = analyze(&out);
-            let p_cc = number(&row(&report, "P_cc"));
-            assert!(p_cc > 1.0, "{workflow} {scheme}: P_cc {p_cc} GPa\n{report}");
-            let depth = number(&row(&report, "crater depth"));
-            assert!(depth >= min_depth, "{workflow} {scheme}: depth {depth}\n{report}");
+            let got = [
+                number(&row(&report, "P_cc")),
+                number(&row(&report, "crater depth")),
+                number(&row(&report, "crater radius")),
+            ];
+            println!(
+                "{workflow} {scheme}: P_cc {:.2} GPa, crater depth {:.4e} m, radius {:.4e} m",
+                got[0], got[1], got[2]
+            );
+            for ((what, got), expected) in ["P_cc", "crater depth", "crater radius"].iter().zip(got).zip(expected) {
+                assert!(
+                    (got / expected - 1.0).abs() < 0.25,
+                    "{workflow} {scheme}: {what} {got}, measured {expected}\n{report}"
+                );
+            }
             if workflow.contains("glass") && scheme == "disph" {
                 rendered_materials_cover_their_areas(&out);
             }

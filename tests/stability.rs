@@ -1,12 +1,17 @@
 //! Numerical stability at the extremes, in both schemes: each case either
-//! completes with physically sensible results (no NaN, positive density
-//! and energy, conserved momentum, the known answer where there is one) or
-//! stops early with a clear diagnostic (exit 3), never a panic.
+//! completes with physically sensible results (conserved momentum and
+//! energy, a bounded count of negative energies raised to 0, the known
+//! answer where there is one) or stops early with a clear diagnostic
+//! (exit 3), never a panic. The engine itself stops a run on a NaN or a
+//! negative density or energy, so a completed run has none.
+//!
+//! Thresholds sit at most 3x above the values measured when they were set
+//! (each test prints its values), or say why not.
 //!
 //! Each case prints one `stability-row` line per scheme: outcome, energy
-//! error, density error (as the case defines it), the shortest time step
-//! and wall time. `scripts/stability.sh` gathers them into
-//! docs/results/stability.md.
+//! error, energies raised to 0, density error (as the case defines it), the
+//! shortest time step and wall time. `scripts/stability.sh` gathers them
+//! into docs/results/stability.md.
 
 mod common;
 
@@ -29,11 +34,27 @@ fn row(case: &str, s: &str, outcome: &str, stats: &HashMap<String, f64>, density
         format!("{e:.2e} ({})", what.replace('|', "\\|"))
     });
     println!(
-        "stability-row | {case} | {s} | {outcome} | {:.1e} | {density} | {:.2e} | {:.2} |",
+        "stability-row | {case} | {s} | {outcome} | {:.1e} | {:.0} | {density} | {:.2e} | {:.2} |",
         get("energy_error"),
+        get("energy_clamps"),
         get("min_time_step"),
         get("wall_seconds")
     );
+}
+
+/// The negative energies a run raised to 0 (`energy_clamps`) against the
+/// count measured for the case: none where none were measured, else within
+/// a factor 3 of it.
+fn clamps_bounded(stats: &HashMap<String, f64>, what: &str, measured: f64) {
+    let n = stats["energy_clamps"];
+    if measured == 0.0 {
+        assert_eq!(n, 0.0, "{what}: {n} energies raised to 0");
+    } else {
+        assert!(
+            (measured / 3.0..=3.0 * measured).contains(&n),
+            "{what}: {n} energies raised to 0, measured {measured}"
+        );
+    }
 }
 
 /// A run that must fail: its exit code and report.
@@ -42,14 +63,6 @@ fn run_failing(workflow: &str, sets: &[&str]) -> (Option<i32>, String) {
     let report = text(&o);
     assert!(!report.contains("panicked"), "{report}");
     (o.status.code(), report)
-}
-
-/// Every density and internal energy of a snapshot is finite and positive.
-fn positive(snap: &ejecta::io::Snapshot, what: &str) {
-    let rho = f64s(snap, "Density");
-    let u = f64s(snap, "InternalEnergy");
-    assert!(rho.iter().all(|r| r.is_finite() && *r > 0.0), "{what}: density");
-    assert!(u.iter().all(|e| e.is_finite() && *e >= 0.0), "{what}: energy");
 }
 
 /// Shock tubes with pressure ratios of 1e3 and 1e6: positivity, finite
@@ -70,7 +83,6 @@ fn shock_tubes_with_pressure_ratios_of_a_thousand_and_a_million() {
         for s in SCHEMES {
             let (_t, dir, stats) = run_stats("tests/data/workflows/sod_1e6.ej", &[&scheme(s), &pressure]);
             let snap = snapshot(&dir, 2);
-            positive(&snap, s);
             let rho = f64s(&snap, "Density");
             let (m, v) = (f64s(&snap, "Masses"), column(&snap, "Velocities", 0));
             let p: f64 = m.iter().zip(&v).map(|(m, v)| m * v).sum();
@@ -87,11 +99,13 @@ fn shock_tubes_with_pressure_ratios_of_a_thousand_and_a_million() {
                 "sod 1:{:.0e} {s}: momentum {p:e} of {scale:e}, L1(rho) {l1:.4}",
                 1.0 / p_right
             );
+            // Round-off, whose size depends on the summation order: measured
+            // below 5e-16 of the scale.
             assert!(p.abs() < 1e-12 * scale, "{s}: momentum {p} of {scale}");
             // The strong-shock compression limit (γ+1)/(γ−1) = 6 of the right state.
             assert!(rho.iter().all(|r| *r < 1.05), "{s}: density above the left state");
-            // Measured: 0.0052 / 0.0053 (1e3), 0.0063 / 0.0066 (1e6).
             assert!(l1 < 0.012, "{s}: L1(rho) {l1}");
+            clamps_bounded(&stats, s, 0.0);
             row(
                 &format!("shock tube, pressure ratio {:.0e}", 1.0 / p_right),
                 s,
@@ -120,7 +134,8 @@ fn density_drift(snap: &ejecta::io::Snapshot, rho0: impl Fn(u32) -> f64) -> f64 
 /// uniform to a bounded scatter for DISPH; SSPH's is reported.
 #[test]
 fn density_contrasts_up_to_a_thousand_in_pressure_equilibrium() {
-    for ratio in [10, 100, 1000] {
+    // DISPH's pressure scatter, twice the value measured for each ratio.
+    for (ratio, bound) in [(10, 0.042), (100, 0.084), (1000, 0.15)] {
         let mut scatter = Vec::new();
         for s in SCHEMES {
             let density = format!("body.square.density={ratio}");
@@ -135,12 +150,12 @@ fn density_contrasts_up_to_a_thousand_in_pressure_equilibrium() {
                 ],
             );
             let snap = snapshot(&dir, 2);
-            positive(&snap, s);
             let p = snap
                 .f64_field("SmoothedPressure")
                 .unwrap_or_else(|| snap.f64_field("Pressure").expect("Pressure"))
                 .0;
             scatter.push(ejecta::analysis::pressure_scatter(p));
+            clamps_bounded(&stats, s, 0.0);
             let drift = density_drift(&snap, |b| if b == 0 { f64::from(ratio) } else { 1.0 });
             row(
                 &format!("density contrast 1:{ratio} at equal pressure"),
@@ -154,8 +169,7 @@ fn density_contrasts_up_to_a_thousand_in_pressure_equilibrium() {
             "contrast 1:{ratio}: pressure scatter {:.3} (ssph), {:.3} (disph)",
             scatter[0], scatter[1]
         );
-        // Measured: disph 0.021, 0.042, 0.075; ssph 0.14, 0.18, 0.21.
-        assert!(scatter[1] < 0.12, "disph 1:{ratio}: scatter {}", scatter[1]);
+        assert!(scatter[1] < bound, "disph 1:{ratio}: scatter {}", scatter[1]);
         assert!(
             scatter[1] < 0.5 * scatter[0],
             "disph {} should beat ssph {}",
@@ -188,10 +202,10 @@ fn hot_gas_expands_into_vacuum() {
         let (x, m) = (column(&last, "Coordinates", 0), f64s(&last, "Masses"));
         let centre: f64 = x.iter().zip(m).map(|(x, m)| x * m).sum::<f64>() / m.iter().sum::<f64>();
         println!("expansion {s}: energy error {error:+.1e}, centre of mass {centre:+.1e}");
-        // Measured: -4.0e-4 (ssph), -3.8e-4 (disph).
-        assert!(error.abs() < 2e-3, "{s}: energy error {error}");
+        assert!(error.abs() < 1.2e-3, "{s}: energy error {error}");
+        // Round-off: measured below 2e-17.
         assert!(centre.abs() < 1e-12, "{s}: centre of mass moved to {centre}");
-        positive(&last, s);
+        clamps_bounded(&stats, s, 0.0);
         row("hot gas expanding into vacuum", s, "completes", &stats, None);
     }
 }
@@ -212,14 +226,15 @@ fn particles_reaching_h_max_are_reported() {
         let stats = common::stats(&o);
         let held = stats["h_max_clamps"];
         println!("h_max {s}: {held} particle evaluations held at h_max");
-        // Initial h = 0.013; the square doubles its size by t = 0.3.
-        assert!(held > 1000.0, "{s}: {held}");
+        // Initial h = 0.013; the square doubles its size by t = 0.3: about
+        // 1.2e5 evaluations held.
+        assert!(held > 6e4, "{s}: {held}");
         assert!(report.contains("reached h_max = 2e-2 m"), "{report}");
         let h = f64s(&snapshot(&out, 2), "SmoothingLength")
             .iter()
             .fold(0.0f64, |a, b| a.max(*b));
         assert!(h <= 0.02, "{s}: h {h} above h_max");
-        positive(&snapshot(&out, 2), s);
+        clamps_bounded(&stats, s, 0.0);
         row(
             "hot gas expanding with h reaching h_max",
             s,
@@ -248,9 +263,8 @@ fn noh_2d_post_shock_density() {
             "noh_2d {s}: post-shock density {mean:.2} (exact 16) over {} particles",
             inner.len()
         );
-        positive(&snap, s);
-        // Measured: 14.7 (ssph), 14.4 (disph) at this resolution.
         assert!((mean / 16.0 - 1.0).abs() < 0.2, "{s}: post-shock density {mean}");
+        clamps_bounded(&stats, s, 0.0);
         row(
             "Noh implosion, 2D",
             s,
@@ -283,11 +297,10 @@ fn noh_3d_post_shock_density() {
             "noh_3d {s}: post-shock density {mean:.2} (exact 64) over {} particles",
             inner.len()
         );
-        positive(&snap, s);
-        // Measured: 45.8 (ssph), 44.7 (disph).
         assert!((mean / 64.0 - 1.0).abs() < 0.4, "{s}: post-shock density {mean}");
+        clamps_bounded(&stats, s, 0.0);
         assert!(
-            stats["energy_error"].abs() < 1e-2,
+            stats["energy_error"].abs() < 5e-3,
             "{s}: energy error {}",
             stats["energy_error"]
         );
@@ -302,13 +315,26 @@ fn noh_3d_post_shock_density() {
 }
 
 /// Symmetric Al-on-Al impacts from 0.5 to 50 km/s in 1D: the plateau
-/// pressure follows the Tillotson Hugoniot, into its expanded branch.
+/// pressure follows the Tillotson Hugoniot, into its expanded branch. The
+/// free rear faces of flyer and target go into tension, where the run
+/// raises negative energies to 0: their count is bounded per case.
 #[test]
 fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
     let al = Eos::Tillotson(common::aluminium());
-    for (speed, end) in [(500.0, "0.6 us"), (20e3, "0.15 us"), (50e3, "0.06 us")] {
+    // Per speed, SSPH then DISPH: the measured plateau pressure and density
+    // errors and energies raised to 0.
+    let cases = [
+        (500.0, "0.6 us", [(3.5e-3, 1.2e-4, 206193.0), (1e-4, 2.0e-5, 178915.0)]),
+        (
+            20e3,
+            "0.15 us",
+            [(3e-4, 1.35e-3, 566084.0), (1.4e-3, 2.06e-3, 348587.0)],
+        ),
+        (50e3, "0.06 us", [(1e-4, 6.2e-3, 619406.0), (3.1e-3, 7.72e-3, 500812.0)]),
+    ];
+    for (speed, end, measured) in cases {
         let h = planar_hugoniot(&al, 2700.0, 0.5 * speed).expect("the Hugoniot exists");
-        for s in SCHEMES {
+        for (s, (p_measured, rho_measured, clamps)) in SCHEMES.into_iter().zip(measured) {
             let velocity = format!("body.flyer.velocity=({} km/s)", speed / 1e3);
             let end_time = format!("run.end_time={end}");
             let (_t, dir, stats) = run_stats(
@@ -317,7 +343,6 @@ fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
             );
             let n = common::snapshots(&dir);
             let snap = snapshot(&dir, n as u32 - 1);
-            positive(&snap, s);
             let (front, plateau) = shock_plateau(&snap, 1, 0.5 * h.pressure).expect("a plateau");
             let mean = plateau.iter().sum::<f64>() / plateau.len().max(1) as f64;
             let err = mean / h.pressure - 1.0;
@@ -339,9 +364,21 @@ fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
                 100.0 * rho_err
             );
             assert!(plateau.len() > 10, "{s} {speed}: no plateau");
-            // Measured: within 0.35 % at every speed.
-            assert!(err.abs() < 0.05, "{s} {speed}: plateau {mean} vs {}", h.pressure);
-            assert!(rho_err.abs() < 0.05, "{s} {speed}: plateau density off by {rho_err}");
+            // 3x the measured errors, but no bound below 2e-3: a snapshot's
+            // SSPH pressure belongs to the predicted state and differs from
+            // the EOS of the written density by up to 1.5e-3, which is not
+            // an error of the shock.
+            let bound = |measured: f64| (3.0 * measured).max(2e-3);
+            assert!(
+                err.abs() < bound(p_measured),
+                "{s} {speed}: plateau {mean} vs {}",
+                h.pressure
+            );
+            assert!(
+                rho_err.abs() < bound(rho_measured),
+                "{s} {speed}: plateau density off by {rho_err}"
+            );
+            clamps_bounded(&stats, &format!("{s} {speed}"), clamps);
             row(
                 &format!("Al on Al at {} km/s (1D)", speed / 1e3),
                 s,
@@ -366,10 +403,10 @@ fn aluminium_block_released_from_compression() {
     let al = common::aluminium();
     let u = ejecta::eos::isentrope_energy(&al, 2700.0, 0.0, 3000.0, 400).expect("the isentrope");
     let energy = format!("body.block.internal_energy={u} J/kg");
-    for s in SCHEMES {
+    // Measured energy errors and energies raised to 0, SSPH then DISPH.
+    for (s, (error, clamps)) in SCHEMES.into_iter().zip([(0.258, 23704.0), (0.127, 28120.0)]) {
         let (_t, dir, stats) = run_stats("tests/data/workflows/released_al_2d.ej", &[&scheme(s), &energy]);
         let (first, last) = (snapshot(&dir, 0), snapshot(&dir, 4));
-        positive(&last, s);
         let rms = |snap: &ejecta::io::Snapshot| {
             let (x, y) = (column(snap, "Coordinates", 0), column(snap, "Coordinates", 1));
             (x.iter().zip(&y).map(|(x, y)| x * x + y * y).sum::<f64>() / x.len() as f64).sqrt()
@@ -384,12 +421,12 @@ fn aluminium_block_released_from_compression() {
         );
         assert!(growth > 1.1, "{s}: the block did not expand: x{growth}");
         assert!(px.abs() < 1e-10 * scale, "{s}: momentum {px} of {scale}");
-        assert!(stats["energy_clamps"] > 0.0, "the clamps are counted");
-        // Measured: +0.26 (ssph) and +0.13 (disph) of the small stored
-        // compression energy, all of it from raised energies.
+        clamps_bounded(&stats, s, clamps);
+        // A fraction of the small stored compression energy, all of it from
+        // raised energies: within 1.5x of the measured error, either sign.
         assert!(
-            stats["energy_error"] < 0.5,
-            "{s}: energy error {}",
+            stats["energy_error"].abs() < 1.5 * error,
+            "{s}: energy error {}, measured {error}",
             stats["energy_error"]
         );
         row(
@@ -438,9 +475,10 @@ fn cold_pressureless_bulk_flow_crosses_the_box() {
             .map(|(r, r0)| (r / r0 - 1.0).abs())
             .fold(0.0f64, f64::max);
         println!("cold flow {s}: t = {t}, largest displacement error {off:e}, density drift {drift:e}");
-        positive(&last, s);
+        // Exact to round-off: measured 0 and 2e-16.
         assert!(off < 1e-12, "{s}: a particle is {off} off its path");
         assert!(drift < 1e-12, "{s}: density drift {drift}");
+        clamps_bounded(&stats, s, 0.0);
         row(
             "cold pressureless bulk flow, 4 box crossings",
             s,
@@ -456,14 +494,14 @@ fn cold_pressureless_bulk_flow_crosses_the_box() {
 #[test]
 fn square_test_to_ten_times_its_end_time() {
     let mut scatter = Vec::new();
-    for s in SCHEMES {
+    // 3x the measured energy errors, 2.9e-5 (SSPH) and 2.0e-6 (DISPH).
+    for (s, energy_bound) in SCHEMES.into_iter().zip([1e-4, 6e-6]) {
         let (_t, dir, stats) = run_stats(
             "workflows/verification/square_2d.ej",
             &[&scheme(s), "run.end_time=10", "output.every=5"],
         );
         let snap = snapshot(&dir, 2);
         assert!((snap.header.time - 10.0).abs() < 1e-12);
-        positive(&snap, s);
         let f = ejecta::analysis::measure::Measure::Square2d
             .figures(&dir)
             .expect("measured");
@@ -474,10 +512,11 @@ fn square_test_to_ten_times_its_end_time() {
             stats["energy_error"]
         );
         assert!(
-            stats["energy_error"].abs() < 1e-3,
+            stats["energy_error"].abs() < energy_bound,
             "{s}: energy {}",
             stats["energy_error"]
         );
+        clamps_bounded(&stats, s, 0.0);
         row(
             "square test to t = 10 (10×)",
             s,
@@ -487,7 +526,6 @@ fn square_test_to_ten_times_its_end_time() {
         );
         scatter.push(p);
     }
-    // Measured: 0.13 (ssph), 0.04 (disph).
     assert!(scatter[1] < 0.5 * scatter[0] && scatter[1] < 0.08, "{scatter:?}");
 }
 
@@ -500,7 +538,6 @@ fn gresho_vortex_to_ten_times_its_end_time() {
         let (_t, dir, stats) = run_stats("tests/data/workflows/gresho_2d.ej", &[&scheme(s)]);
         let l1 = |k: u32| {
             let snap = snapshot(&dir, k);
-            positive(&snap, s);
             let (x, y) = (column(&snap, "Coordinates", 0), column(&snap, "Coordinates", 1));
             let (vx, vy) = (column(&snap, "Velocities", 0), column(&snap, "Velocities", 1));
             let n = x.len() as f64;
@@ -521,10 +558,11 @@ fn gresho_vortex_to_ten_times_its_end_time() {
         assert!(early < 0.1, "{s}: L1 at t = 1 {early}");
         assert!(late < 0.3, "{s}: L1 at t = 10 {late}");
         assert!(
-            stats["energy_error"].abs() < 2e-3,
+            stats["energy_error"].abs() < 1e-3,
             "{s}: energy {}",
             stats["energy_error"]
         );
+        clamps_bounded(&stats, s, 0.0);
         row(
             "Gresho vortex to t = 10 (10×)",
             s,
@@ -549,8 +587,13 @@ fn a_particle_on_the_periodic_boundary_changes_nothing() {
         let vmax = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         let drift = rho.iter().map(|r| (r - 1.0).abs()).fold(0.0f64, f64::max);
         println!("boundary particle {s}: max speed {vmax:e}, density drift {drift:e}");
+        // At rest to round-off: measured below 4e-14.
         assert!(vmax < 1e-12, "{s}: speed {vmax}");
-        assert!(drift < 1e-3, "{s}: density {drift}");
+        // SSPH sums the density over the lattice (measured 6.5e-4 off ρ0);
+        // DISPH evolves it, so its drift is round-off (measured 1.4e-14).
+        let bound = if s == "ssph" { 1e-3 } else { 1e-12 };
+        assert!(drift < bound, "{s}: density {drift}");
+        clamps_bounded(&stats, s, 0.0);
         row(
             "a particle exactly on a periodic boundary",
             s,
@@ -562,7 +605,7 @@ fn a_particle_on_the_periodic_boundary_changes_nothing() {
 }
 
 fn failure_row(case: &str, s: &str, outcome: &str) {
-    println!("stability-row | {case} | {s} | {outcome} | – | – | – | – |");
+    println!("stability-row | {case} | {s} | {outcome} | – | – | – | – | – |");
 }
 
 /// One particle has no neighbours, and two particles a spacing apart too

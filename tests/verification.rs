@@ -1,7 +1,8 @@
-//! The verification suite (physics.md §1.1, §4): each shipped workflow run
+//! The verification suite (docs/references.md §1, §2, §7–§13): each shipped workflow run
 //! by the binary, its snapshots compared with the exact or reference
-//! solution, for both schemes. Thresholds sit about 1.5x above the errors
-//! measured when they were set, so a regression fails them.
+//! solution, for both schemes. Thresholds sit at most 3x above the errors
+//! measured when they were set (each test prints its values), or say why
+//! not; docs/verification.md tabulates both.
 
 mod common;
 
@@ -26,11 +27,11 @@ fn sod_1d_density_l1_against_the_exact_riemann_solution() {
         let f = figures(Measure::Sod1d, &dir);
         let (l1_rho, l1_v, l1_p) = (f("l1_density"), f("l1_velocity"), f("l1_pressure"));
         println!("sod_1d {s}: L1 rho {l1_rho:.5}, v {l1_v:.5}, p {l1_p:.5}");
-        // Measured: 0.0032 (ssph), 0.0036 (disph).
         assert!(l1_rho < 0.0055, "{s}: L1(rho) = {l1_rho}");
         assert!(l1_v < 0.012, "{s}: L1(v) = {l1_v}");
         assert!(l1_p < 0.007, "{s}: L1(p) = {l1_p}");
-        // Periodic box: total momentum stays zero to round-off.
+        // Periodic box: total momentum stays zero to round-off (a bound on
+        // round-off, whose size depends on the summation order).
         let v = column(&snap, "Velocities", 0);
         let m = f64s(&snap, "Masses");
         let momentum: f64 = m.iter().zip(&v).map(|(m, v)| m * v).sum();
@@ -62,8 +63,7 @@ fn sedov_2d_shock_radius() {
             "sedov_2d {s}: shock radius {radius:.4} vs {expected:.4} ({:+.2}%)",
             100.0 * err
         );
-        // Measured: +1.2% (ssph), +1.8% (disph).
-        assert!(err.abs() < 0.04, "{s}: radius {radius} vs {expected}");
+        assert!(err.abs() < 0.035, "{s}: radius {radius} vs {expected}");
     }
 }
 
@@ -86,7 +86,8 @@ fn total_energy(snap: &ejecta::io::Snapshot) -> f64 {
 fn sedov_rz_shock_radius_follows_the_3d_solution() {
     let expected = analysis::sedov_radius(1.0, 1.0, 0.1, 3, 5.0 / 3.0);
     assert!((expected - 0.4585).abs() < 1e-3);
-    for s in SCHEMES {
+    // 3x the measured energy errors, +8.7e-5 (SSPH) and +2.0e-3 (DISPH).
+    for (s, energy_bound) in SCHEMES.into_iter().zip([2.6e-4, 6e-3]) {
         let (_t, dir) = run("workflows/verification/sedov_rz.ej", &[&scheme(s)], &[]);
         let snap = snapshot(&dir, 2);
         let r = column(&snap, "Coordinates", 0);
@@ -103,17 +104,18 @@ fn sedov_rz_shock_radius_follows_the_3d_solution() {
         // Polar angle from the axis above or below 30°: r / |x| = sin θ.
         let off_axis = radius_where(&|r, d| r > 0.5 * d);
         let near_axis = radius_where(&|r, d| r <= 0.5 * d);
+        let all_angles = radius_where(&|_, _| true);
         let (err, ahead) = (off_axis / expected - 1.0, near_axis / off_axis - 1.0);
         let energy = total_energy(&snap) - 1.0;
         println!(
-            "sedov_rz {s}: shock radius off the axis {off_axis:.4} vs {expected:.4} ({:+.2}%), within 30° of it {:+.2}% further; energy error {energy:+.1e}",
+            "sedov_rz {s}: shock radius off the axis {off_axis:.4} vs {expected:.4} ({:+.2}%), within 30° of it {:+.2}% further, at all angles {:+.2}%; energy error {energy:+.1e}",
             100.0 * err,
-            100.0 * ahead
+            100.0 * ahead,
+            100.0 * (all_angles / expected - 1.0)
         );
-        // Measured: see docs/verification.md.
-        assert!(err.abs() < 0.03, "{s}: radius {off_axis} vs {expected}");
-        assert!(ahead.abs() < 0.1, "{s}: the front near the axis is {ahead} ahead");
-        assert!(energy.abs() < 5e-3, "{s}: energy error {energy}");
+        assert!(err.abs() < 0.023, "{s}: radius {off_axis} vs {expected}");
+        assert!(ahead.abs() < 0.05, "{s}: the front near the axis is {ahead} ahead");
+        assert!(energy.abs() < energy_bound, "{s}: energy error {energy}");
     }
 }
 
@@ -146,18 +148,24 @@ fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
             .filter(|&i| r[i] < 0.3 && z[i].abs() < 0.3)
             .map(|i| v[3 * i].hypot(v[3 * i + 1]))
             .fold(0.0f64, f64::max);
+        let vmax_all = (0..r.len())
+            .map(|i| v[3 * i].hypot(v[3 * i + 1]))
+            .fold(0.0f64, f64::max);
         let c0 = (5.0f64 / 3.0).sqrt();
         println!(
-            "rest_rz {s}: axis/bulk density at t = 0 {:.4}, axis density at t = 0.2 {axis:.4}, max speed {:.1e} c0",
-            axis0 / bulk0,
-            vmax / c0
+            "rest_rz {s}: axis/bulk density at t = 0 1{:+.3e}, axis density at t = 0.2 {axis:.4}, max speed {:.2e} c0 inside, {:.2e} c0 over all",
+            axis0 / bulk0 - 1.0,
+            vmax / c0,
+            vmax_all / c0
         );
-        // Measured: 0.993 (ssph; 1 for the evolved density of disph).
-        assert!((axis0 / bulk0 - 1.0).abs() < 1e-2, "{s}: axis {axis0} bulk {bulk0}");
-        // Measured: 1.154 (ssph), 1.056 (disph) after the relaxation near the axis.
+        // SSPH sums the density (0.7 % low next to the axis); DISPH starts
+        // from the initial conditions' density, exactly.
+        let start = if s == "ssph" { 1e-2 } else { 1e-12 };
+        assert!((axis0 / bulk0 - 1.0).abs() < start, "{s}: axis {axis0} bulk {bulk0}");
+        // After the relaxation near the axis.
         let drift = if s == "ssph" { 0.2 } else { 0.08 };
         assert!((axis - 1.0).abs() < drift, "{s}: axis column density {axis}");
-        assert!(vmax < 0.02 * c0, "{s}: max speed {vmax}");
+        assert!(vmax < 0.012 * c0, "{s}: max speed {vmax}");
     }
 }
 
@@ -184,14 +192,21 @@ fn sedov_2d_quarter_with_mirror_planes_matches_the_full_box() {
     println!(
         "sedov_2d quarter: shock radius {quarter:.4}, full box {full:.4}, exact {expected:.4}; energies {e_quarter:.5} / {e_full:.5}"
     );
-    assert!((quarter / full - 1.0).abs() < 0.01, "quarter {quarter} vs full {full}");
+    println!(
+        "sedov_2d quarter: energy ratio to the full box 1{:+.2e}",
+        e_quarter / e_full - 1.0
+    );
     assert!(
-        (quarter / expected - 1.0).abs() < 0.04,
+        (quarter / full - 1.0).abs() < 4.5e-3,
+        "quarter {quarter} vs full {full}"
+    );
+    assert!(
+        (quarter / expected - 1.0).abs() < 0.039,
         "quarter {quarter} vs {expected}"
     );
-    // Measured: radii 0.3697 / 0.3691, energies equal to 1e-6.
+    // 3x the measured 1.5e-6.
     assert!(
-        (e_quarter / e_full - 1.0).abs() < 1e-4,
+        (e_quarter / e_full - 1.0).abs() < 4.4e-6,
         "energies {e_quarter} / {e_full}"
     );
 }
@@ -208,7 +223,6 @@ fn square_2d_disph_keeps_pressure_uniform_and_the_square_square() {
         results.push((scatter, shape));
     }
     let (ssph, disph) = (results[0], results[1]);
-    // Measured: disph 0.032 / 0.03, ssph 0.12 / 0.1.
     assert!(disph.0 < 0.05, "disph pressure scatter {}", disph.0);
     assert!(disph.0 < 0.5 * ssph.0, "disph {} should beat ssph {}", disph.0, ssph.0);
     assert!(disph.1 < ssph.1, "disph shape {} vs ssph {}", disph.1, ssph.1);
@@ -219,6 +233,10 @@ fn hugoniot_al_1d_plateau_and_shock_speed() {
     let al = Eos::Tillotson(common::aluminium());
     let h = planar_hugoniot(&al, 2700.0, 2500.0).expect("the Hugoniot exists");
     assert!((h.pressure / 59.9e9 - 1.0).abs() < 0.005);
+    // 3x the measured errors (plateau +0.05 % SSPH, -0.01 % DISPH; shock
+    // speed +0.04 %), but no plateau bound below 2e-3: a snapshot's SSPH
+    // pressure belongs to the predicted state and differs from the EOS of
+    // the written density by up to 1.5e-3, which is not an error of the shock.
     for s in SCHEMES {
         let (_t, dir) = run("workflows/verification/hugoniot_al_1d.ej", &[&scheme(s)], &[]);
         let mut fronts = Vec::new();
@@ -234,27 +252,35 @@ fn hugoniot_al_1d_plateau_and_shock_speed() {
                 100.0 * err
             );
             assert!(plateau.len() > 20);
-            assert!(err.abs() < 0.03, "{s}: plateau {mean} vs {}", h.pressure);
+            assert!(err.abs() < 2e-3, "{s}: plateau {mean} vs {}", h.pressure);
             fronts.push((snap.header.time, front));
         }
         let speed = (fronts[1].1 - fronts[0].1) / (fronts[1].0 - fronts[0].0);
         println!("hugoniot {s}: shock speed {speed:.1} m/s vs {:.1}", h.shock_speed);
-        assert!((speed / h.shock_speed - 1.0).abs() < 0.03, "{s}: shock speed {speed}");
+        assert!((speed / h.shock_speed - 1.0).abs() < 1.3e-3, "{s}: shock speed {speed}");
     }
 }
 
+/// An aluminium slab at rest with free surfaces, with every scheme: DISPH
+/// moves only by its pressure floor, SSPH with the continuity density stays
+/// exactly at rest, and SSPH with summed density, which underestimates the
+/// density at the free surface and pulls it inward (a known SSPH defect),
+/// moves at a bounded fraction of the sound speed.
 #[test]
-fn slab_at_rest_stays_at_rest() {
+fn slab_at_rest_stays_at_rest_and_summed_density_pulls_its_surface_a_bounded_amount() {
     let c0 = (75.2e9f64 / 2700.0).sqrt();
-    let cases: [(&str, &[&str]); 3] = [
-        ("disph", &["simulation.scheme=disph"]),
+    // The largest speed allowed, in c0: 3x the measured 7.5e-7 (DISPH) and
+    // 1.85e-2 (summed density); the continuity density measured 0 exactly.
+    let cases: [(&str, &[&str], f64); 3] = [
+        ("disph", &["simulation.scheme=disph"], 2.2e-6),
         (
             "ssph, continuity density",
             &["simulation.scheme=ssph", "simulation.scheme.density=continuity"],
+            0.0,
         ),
-        ("ssph, summed density", &["simulation.scheme=ssph"]),
+        ("ssph, summed density", &["simulation.scheme=ssph"], 5.5e-2),
     ];
-    for (name, sets) in cases {
+    for (name, sets, bound) in cases {
         let (_t, dir) = run("workflows/verification/slab_rest_2d.ej", sets, &[]);
         let snap = snapshot(&dir, 2);
         let vmax = f64s(&snap, "Velocities")
@@ -262,12 +288,7 @@ fn slab_at_rest_stays_at_rest() {
             .map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt())
             .fold(0.0, f64::max);
         println!("slab_rest_2d {name}: max speed {vmax:.3e} m/s = {:.2e} c0", vmax / c0);
-        if name.contains("summed") {
-            // Summation underestimates the density at the free surface and
-            // pulls it inward; this is reported, not required.
-            continue;
-        }
-        assert!(vmax < 1e-3 * c0, "{name}: {vmax} m/s");
+        assert!(vmax <= bound * c0, "{name}: {vmax} m/s");
     }
 }
 
@@ -289,7 +310,6 @@ fn kh_2d_mode_grows() {
         let f = figures(Measure::KelvinHelmholtz, &dir);
         let (rate, gain) = (f("growth_rate"), f("amplitude_gain"));
         println!("kh_2d {s}: mode amplitude x{gain:.2} by t = 1; growth rate {rate:.2} vs linear {sigma:.2}");
-        // Measured: 2.8 (disph), 2.7 (ssph) at 64 x 64.
         assert!(rate > sigma / 2.5, "{s}: growth rate {rate} vs {sigma}");
         assert!(gain > 3.0, "{s}: the mode must grow: x{gain}");
     }

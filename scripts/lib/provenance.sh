@@ -19,7 +19,7 @@
 provenance_revision() {
   local rev
   rev=$(git rev-parse --short=12 HEAD)
-  if [ -n "$(git status --porcelain -- . ':(exclude)docs/results' 2>/dev/null)" ]; then
+  if [ -n "$(git status --porcelain -- ':/' ':(top,exclude)docs/results' 2>/dev/null)" ]; then
     rev="$rev-dirty"
   fi
   echo "$rev"
