@@ -495,7 +495,7 @@ fn cold_pressureless_bulk_flow_crosses_the_box() {
 fn square_test_to_ten_times_its_end_time() {
     let mut scatter = Vec::new();
     // 3x the measured energy errors, 2.9e-5 (SSPH) and 2.0e-6 (DISPH).
-    for (s, energy_bound) in SCHEMES.into_iter().zip([1e-4, 6e-6]) {
+    for (s, energy_bound) in SCHEMES.into_iter().zip([8.7e-5, 6e-6]) {
         let (_t, dir, stats) = run_stats(
             "workflows/verification/square_2d.ej",
             &[&scheme(s), "run.end_time=10", "output.every=5"],
