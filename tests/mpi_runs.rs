@@ -472,13 +472,16 @@ fn a_checkpoint_that_one_rank_cannot_write_ends_every_rank_alike() {
     let o = common::wait_within(child, 120);
     let msg = text(&o);
     assert_eq!(o.status.code(), Some(3), "{msg}");
+    // The collective open fails on every rank (MPI-IO reports the remote
+    // failure to the first rank), which reports it once.
     let line = error_line(&o);
+    let path = checkpoints.join("checkpoint_00000005.h5");
     assert!(
-        line.contains("cannot write checkpoint")
-            && line.contains("on rank 1")
-            && line.contains("Read-only file system"),
+        line.starts_with(&format!("error: cannot write checkpoint {}: ", path.display()))
+            && line.contains("MPI_File_open failed"),
         "{msg}"
     );
+    assert_eq!(String::from_utf8_lossy(&o.stderr).matches("error:").count(), 1, "{msg}");
     let names = std::fs::read_dir(&checkpoints)
         .unwrap()
         .filter_map(|e| e.ok()?.file_name().into_string().ok());
