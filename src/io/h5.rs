@@ -65,7 +65,33 @@ pub(crate) fn open_file(path: &Path) -> Result<File, IoErrorKind> {
             file_kind(kind)
         )));
     }
+    if !has_hdf5_signature(probe)? {
+        return Err(IoErrorKind::Invalid("not an HDF5 file (no HDF5 signature)".into()));
+    }
     Ok(File::with_options().with_fapl(|p| p.file_locking(false)).open(path)?)
+}
+
+/// Whether the file carries the HDF5 signature where the format allows it
+/// (byte 0, 512, 1024, 2048, ...). A file too short to hold one counts as
+/// HDF5, so that a truncated file reads as damaged rather than foreign.
+fn has_hdf5_signature(mut file: std::fs::File) -> Result<bool, IoErrorKind> {
+    use std::io::{Read, Seek, SeekFrom};
+    const SIGNATURE: [u8; 8] = *b"\x89HDF\r\n\x1a\n";
+    let len = file.metadata()?.len();
+    if len < SIGNATURE.len() as u64 {
+        return Ok(true);
+    }
+    let mut at = 0u64;
+    while at + SIGNATURE.len() as u64 <= len {
+        let mut head = [0u8; 8];
+        file.seek(SeekFrom::Start(at))?;
+        file.read_exact(&mut head)?;
+        if head == SIGNATURE {
+            return Ok(true);
+        }
+        at = if at == 0 { 512 } else { 2 * at };
+    }
+    Ok(false)
 }
 
 fn file_kind(kind: std::fs::FileType) -> &'static str {

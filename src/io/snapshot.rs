@@ -457,7 +457,14 @@ pub(crate) fn invalid(msg: String) -> IoErrorKind {
 
 fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
     let file = open_file(path)?;
-    let h = file.group("Header")?;
+    if read_attr_str(&file, "Format").is_ok_and(|f| f == super::checkpoint::FORMAT) {
+        return Err(invalid(
+            "a checkpoint, not a snapshot (`ejecta inspect` reads both)".into(),
+        ));
+    }
+    let h = file
+        .group("Header")
+        .map_err(|_| invalid("not an ejecta snapshot (no Header group)".into()))?;
     let dimension = h.attr("Dimension")?.read_scalar::<i32>()?;
     let box_size: Vec<f64> = h.attr("BoxSize3")?.read_raw()?;
     let num_part: Vec<u64> = h.attr("NumPart_ThisFile")?.read_raw()?;
