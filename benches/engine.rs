@@ -104,7 +104,7 @@ fn engine(c: &mut Criterion) {
 /// Halo over own particles, mean and largest over the parts, for an SFC
 /// decomposition of `pos` into `parts`.
 fn halo_ratio(space: &Space<3>, tree: &Tree<3>, pos: &[[f64; 3]], radius: &[f64], parts: usize) -> (f64, f64) {
-    let ranges = decomposition::balance(&vec![1.0; pos.len()], parts);
+    let ranges = decomposition::balance(&vec![1; pos.len()], parts);
     let ratios: Vec<f64> = ranges
         .iter()
         .map(|r| {

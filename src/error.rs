@@ -6,6 +6,7 @@
 //! ([`LoadError`], [`RunError`], [`IoError`]); they convert into this type
 //! at the command's boundary, which is where the exit code is decided.
 
+use crate::io::error::Action;
 use crate::io::{IoError, IoErrorKind};
 use crate::run::RunError;
 use crate::workflow::LoadError;
@@ -56,9 +57,10 @@ impl Error {
         match self {
             Error::Diagnostics(_) | Error::Invalid(_) => exit::INVALID_INPUT,
             Error::Usage(_) => exit::USAGE,
-            // A file that opens but is not a snapshot or checkpoint of the
-            // layout asked for is the wrong input, not a failed read.
-            Error::Storage(e) if matches!(e.kind(), IoErrorKind::Invalid(_)) => exit::INVALID_INPUT,
+            // A file that reads but is not a sound snapshot or checkpoint
+            // (another format, damaged, truncated) is the wrong input; the
+            // operating system refusing a read or any write is a failure.
+            Error::Storage(e) if is_read(e.action()) && !matches!(e.kind(), IoErrorKind::Os(_)) => exit::INVALID_INPUT,
             Error::Io { .. } | Error::Storage(_) | Error::Failed(_) => exit::FAILED,
         }
     }
@@ -76,6 +78,10 @@ impl Error {
             cause: os_message(&cause.to_string()),
         }
     }
+}
+
+fn is_read(action: Action) -> bool {
+    matches!(action, Action::ReadSnapshot | Action::ReadCheckpoint)
 }
 
 /// Rust's " (os error N)" suffix says nothing a user needs.

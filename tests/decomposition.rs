@@ -127,7 +127,7 @@ fn decomposed_passes_match_the_serial_bits<S: Scheme>(scheme: S, eos: Vec<Eos>, 
     let mut tree = Tree::build(&start.pos);
     let radius = derived(&start, &scheme, &eos).search_radius;
     tree.refresh(&start.pos, &radius);
-    for range in balance(&vec![1.0; n], parts) {
+    for range in balance(&vec![1; n], parts) {
         let (lo, hi) = bounding_box(&start.pos[range.clone()]);
         let rmax = radius[range.clone()].iter().copied().fold(0.0, f64::max);
         let mut global: Vec<u32> = tree

@@ -18,7 +18,8 @@ const EXIT_CODES: &str = "\
 Exit codes (the same for every command):
   0  success
   1  invalid input: the workflow or an override is wrong (diagnostics say where), a file or
-     directory that is not what the command needs, nothing to resume, a change a resume refuses
+     directory that is not what the command needs (another format, damaged, truncated),
+     nothing to resume, a change a resume refuses
   2  usage error (unknown command or option, an option's value out of range)
   3  failure: a file that cannot be read or written (the message names the path and the cause),
      a numerical failure (the particle, quantity, step and time), a checkpoint that cannot be

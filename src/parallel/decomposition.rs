@@ -10,38 +10,34 @@
 
 use std::ops::Range;
 
-/// Contiguous ranges of `cost.len()` particles in curve order, `parts` of
-/// them, each as close to an equal share of the total cost as a cut
-/// between particles allows; every range is non-empty when there are at
-/// least `parts` particles. The prefix sums run in index order, so the
-/// cuts are the same on every rank.
-pub fn balance(cost: &[f64], parts: usize) -> Vec<Range<usize>> {
-    let n = cost.len();
-    let parts = parts.max(1);
-    let total: f64 = cost.iter().sum();
-    let mut cuts = Vec::with_capacity(parts + 1);
-    cuts.push(0);
-    let mut prefix = 0.0;
-    let mut i = 0;
-    for k in 1..parts {
-        let target = total * k as f64 / parts as f64;
-        // Leave at least one particle for each part still to come.
-        let last = n.saturating_sub(parts - k);
-        while i < last && (prefix + 0.5 * cost[i] < target || i < cuts[k - 1] + 1) {
-            prefix += cost[i];
-            i += 1;
-        }
-        cuts.push(i.max(cuts[k - 1]).min(n));
-    }
-    cuts.push(n);
-    cuts.windows(2).map(|w| w[0]..w[1]).collect()
+/// The rank each particle goes to, for ranks that hold contiguous
+/// stretches of the curve: a particle of cost c whose stretch of the global
+/// cost starts at `before` goes to the rank whose equal share of `total`
+/// holds the middle of its cost, `(before + c/2) · parts / total`. The sums
+/// are integers, so every rank computes the same cuts from its own part of
+/// the global order (`before` is the cost of the particles ahead of it).
+/// The destinations never decrease along the curve.
+pub fn destinations(cost: &[u64], before: u128, total: u128, parts: usize) -> Vec<usize> {
+    let p = parts.max(1) as u128;
+    let total = total.max(1);
+    let mut at = before;
+    cost.iter()
+        .map(|&c| {
+            let middle = at + u128::from(c) / 2;
+            at += u128::from(c);
+            (middle * p / total).min(p - 1) as usize
+        })
+        .collect()
 }
 
-/// Largest part's cost over the mean part's, minus one.
-pub fn imbalance(cost: &[f64], ranges: &[Range<usize>]) -> f64 {
-    let loads: Vec<f64> = ranges.iter().map(|r| cost[r.clone()].iter().sum()).collect();
-    let mean = loads.iter().sum::<f64>() / loads.len().max(1) as f64;
-    loads.iter().copied().fold(0.0, f64::max) / mean.max(f64::MIN_POSITIVE) - 1.0
+/// [`destinations`] of one whole curve, as contiguous ranges, `parts` of
+/// them (empty where a part gets no particle).
+pub fn balance(cost: &[u64], parts: usize) -> Vec<Range<usize>> {
+    let total = cost.iter().map(|&c| u128::from(c)).sum();
+    let dest = destinations(cost, 0, total, parts);
+    (0..parts.max(1))
+        .map(|k| dest.partition_point(|&q| q < k)..dest.partition_point(|&q| q <= k))
+        .collect()
 }
 
 #[cfg(test)]
@@ -50,24 +46,34 @@ mod tests {
     use crate::tree::{bounding_box, entry, morton_order, Space, Tree};
 
     #[test]
-    fn cuts_balance_the_cost_and_leave_no_part_empty() {
-        let uniform = vec![1.0; 100];
+    fn cuts_balance_the_cost_contiguously() {
+        let uniform = vec![1; 100];
         let r = balance(&uniform, 4);
         assert_eq!(r, [0..25, 25..50, 50..75, 75..100]);
-        assert_eq!(imbalance(&uniform, &r), 0.0);
         // A costly stretch gets fewer particles.
-        let cost: Vec<f64> = (0..100).map(|i| if i < 20 { 5.0 } else { 1.0 }).collect();
+        let cost: Vec<u64> = (0..100).map(|i| if i < 20 { 5 } else { 1 }).collect();
         let r = balance(&cost, 2);
-        let left: f64 = cost[r[0].clone()].iter().sum();
-        assert!((left / 90.0 - 1.0).abs() < 0.05, "{r:?}");
-        assert!(imbalance(&cost, &r) < 0.05);
-        // More parts than particles of weight: still non-empty and contiguous.
-        let mut spiky = vec![0.0; 10];
-        spiky[9] = 1.0;
+        let left: u64 = cost[r[0].clone()].iter().sum();
+        assert_eq!(left, 90, "{r:?}");
+        // Weightless particles follow the heavy one: the parts stay
+        // contiguous and cover the curve.
+        let mut spiky = vec![0; 10];
+        spiky[9] = 4;
         let r = balance(&spiky, 4);
-        assert!(r.iter().all(|p| !p.is_empty()), "{r:?}");
+        assert_eq!(r.first().unwrap().start, 0);
         assert_eq!(r.last().unwrap().end, 10);
         assert!(r.windows(2).all(|w| w[0].end == w[1].start));
+    }
+
+    /// A rank that knows only its stretch and the cost before it cuts
+    /// where the whole curve is cut.
+    #[test]
+    fn a_stretch_is_cut_as_the_whole_curve_is() {
+        let cost: Vec<u64> = (0..97).map(|i| 1 + (i * 7919 % 13) as u64).collect();
+        let total: u128 = cost.iter().map(|&c| u128::from(c)).sum();
+        let whole = destinations(&cost, 0, total, 5);
+        let before: u128 = cost[..40].iter().map(|&c| u128::from(c)).sum();
+        assert_eq!(destinations(&cost[40..], before, total, 5), whole[40..]);
     }
 
     /// Deterministic jittered lattice in the unit box with varied radii.
@@ -104,7 +110,7 @@ mod tests {
         let mut tree = Tree::build(&pos);
         tree.refresh(&pos, &r);
         let serial = tree.neighbours(&space, &pos, &r);
-        for range in balance(&vec![1.0; pos.len()], parts) {
+        for range in balance(&vec![1; pos.len()], parts) {
             let (lo, hi) = bounding_box(&pos[range.clone()]);
             let rmax = r[range.clone()].iter().copied().fold(0.0, f64::max);
             let halo: Vec<u32> = tree

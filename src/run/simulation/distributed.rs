@@ -114,17 +114,9 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// Cuts the global order into ranges of equal cost (`loads` are every
     /// rank's totals) and moves the particles there.
     fn balance(&mut self, cost: &[u64], loads: &[u64]) {
-        let p = self.comm.size() as u128;
-        let total = loads.iter().map(|&l| u128::from(l)).sum::<u128>().max(1);
-        let mut at: u128 = loads[..self.comm.rank()].iter().map(|&l| u128::from(l)).sum();
-        let dest: Vec<usize> = cost
-            .iter()
-            .map(|&c| {
-                let middle = at + u128::from(c) / 2;
-                at += u128::from(c);
-                (middle * p / total).min(p - 1) as usize
-            })
-            .collect();
+        let total = loads.iter().map(|&l| u128::from(l)).sum::<u128>();
+        let before: u128 = loads[..self.comm.rank()].iter().map(|&l| u128::from(l)).sum();
+        let dest = crate::parallel::decomposition::destinations(cost, before, total, self.comm.size());
         let keys = std::mem::take(&mut self.sort_keys);
         self.sort_keys = self.send_to(&dest, &keys);
     }
