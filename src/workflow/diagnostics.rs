@@ -34,27 +34,34 @@ impl Diagnostic {
     }
 }
 
+/// At most this many errors are kept and shown; the rest are only counted,
+/// so that a garbled file gives a short report in linear time.
+pub const MAX_SHOWN: usize = 50;
+
 /// Errors collected over one pass.
 #[derive(Clone, Debug, Default)]
 pub struct Diagnostics {
     pub items: Vec<Diagnostic>,
+    /// Errors found beyond the first [`MAX_SHOWN`].
+    more: usize,
 }
 
 impl Diagnostics {
     pub fn push(&mut self, d: Diagnostic) {
-        self.items.push(d);
+        if self.items.len() < MAX_SHOWN {
+            self.items.push(d);
+        } else {
+            self.more += 1;
+        }
     }
 
     pub fn is_empty(&self) -> bool {
         self.items.is_empty()
     }
 
+    /// Every error found, shown or not.
     pub fn len(&self) -> usize {
-        self.items.len()
-    }
-
-    pub fn extend(&mut self, other: Diagnostics) {
-        self.items.extend(other.items);
+        self.items.len() + self.more
     }
 
     /// Sorted by location, so the report reads top to bottom.
@@ -65,9 +72,20 @@ impl Diagnostics {
         for d in items {
             render_one(&mut out, d, sources);
         }
-        let n = self.items.len();
-        let _ = writeln!(out, "{n} error{} found", if n == 1 { "" } else { "s" });
+        if self.more > 0 {
+            let _ = writeln!(out, "... and {} more error{}", self.more, plural(self.more));
+        }
+        let n = self.len();
+        let _ = writeln!(out, "{n} error{} found", plural(n));
         out
+    }
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
     }
 }
 
@@ -94,27 +112,37 @@ fn render_one(out: &mut String, d: &Diagnostic, sources: &SourceMap) {
     }
 }
 
+/// Characters of a line shown before and after the error's column: a
+/// megabyte-long line is shown as a window around the error.
+const CONTEXT: usize = 60;
+
 fn snippet(out: &mut String, sources: &SourceMap, span: Span) {
     let src = sources.get(span.source);
     let (line, col) = src.line_col(span.start as usize);
-    let text = src.line_text(line);
-    // Printable form of the line: control characters would garble the terminal.
-    let shown: String = text
-        .chars()
-        .map(|c| if c.is_control() && c != '\t' { '?' } else { c })
-        .collect();
     let (end_line, end_col) = src.line_col(span.end as usize);
+    let first = col.saturating_sub(CONTEXT + 1);
+    let mut chars = src.line_text(line).chars().skip(first);
+    // Printable form of the line: control characters would garble the terminal.
+    let printable = |c: char| if c.is_control() && c != '\t' { '?' } else { c };
+    let mut shown: String = chars.by_ref().take(2 * CONTEXT).map(printable).collect();
+    let cut_after = chars.next().is_some();
+    let lead = if first > 0 { "..." } else { "" };
+    if cut_after {
+        shown.push_str("...");
+    }
+    let shown_col = col - first;
     let width = if end_line == line {
-        end_col.saturating_sub(col).max(1)
+        end_col.saturating_sub(col)
     } else {
-        shown.chars().count().saturating_sub(col - 1).max(1)
+        usize::MAX
     };
+    let width = width.min(shown.chars().count().saturating_sub(shown_col - 1)).max(1);
     let gutter = line.to_string().len();
     let _ = writeln!(out, "{:gutter$} |", "");
-    let _ = writeln!(out, "{line} | {shown}");
-    let pad: String = shown
+    let _ = writeln!(out, "{line} | {lead}{shown}");
+    let pad: String = lead
         .chars()
-        .take(col - 1)
+        .chain(shown.chars().take(shown_col - 1))
         .map(|c| if c == '\t' { '\t' } else { ' ' })
         .collect();
     let _ = writeln!(out, "{:gutter$} | {pad}{}", "", "^".repeat(width));

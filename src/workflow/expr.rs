@@ -34,6 +34,9 @@ enum Node {
     Var(usize),
     Neg(Box<Node>),
     Bin(Op, Box<Node>, Box<Node>),
+    /// `a + b - c ...` or `a * b / c ...`: a flat list, so that a long sum
+    /// costs no stack depth to evaluate, compare or drop.
+    Chain(Box<Node>, Vec<(Op, Node)>),
     Call(Func, Vec<Node>),
 }
 
@@ -82,12 +85,20 @@ const FUNCS: &[(&str, Func, usize)] = &[
 /// Variables by index: x, y, z, r.
 const VARS: &[&str] = &["x", "y", "z", "r"];
 
+/// Deepest nesting of parentheses, calls, unary minus and powers accepted:
+/// far beyond any real profile, and far below what would exhaust the stack.
+pub const MAX_DEPTH: usize = 256;
+
 impl Expr {
     /// Parses `text`; the error names what is wrong and where (byte offset).
     pub fn parse(text: &str) -> Result<Expr, (usize, String)> {
-        let mut unknown = None;
-        let result = expr(text, &mut unknown);
-        if let Some((offset, msg)) = unknown {
+        let mut ctx = Ctx {
+            len: text.len(),
+            depth: 0,
+            unknown: None,
+        };
+        let result = expr(text, &mut ctx);
+        if let Some((offset, msg)) = ctx.unknown {
             return Err((offset, msg));
         }
         match result {
@@ -140,27 +151,31 @@ impl From<Expr> for String {
     }
 }
 
-fn eval(n: &Node, v: &[f64; 4]) -> f64 {
+fn apply(op: Op, a: f64, c: f64) -> f64 {
     let b = |c: bool| if c { 1.0 } else { 0.0 };
+    match op {
+        Op::Add => a + c,
+        Op::Sub => a - c,
+        Op::Mul => a * c,
+        Op::Div => a / c,
+        Op::Pow => a.powf(c),
+        Op::Lt => b(a < c),
+        Op::Gt => b(a > c),
+        Op::Le => b(a <= c),
+        Op::Ge => b(a >= c),
+    }
+}
+
+fn eval(n: &Node, v: &[f64; 4]) -> f64 {
     match n {
         Node::Zero => 0.0,
         Node::Num(x) => *x,
         Node::Var(k) => v[*k],
         Node::Neg(a) => -eval(a, v),
-        Node::Bin(op, a, c) => {
-            let (a, c) = (eval(a, v), eval(c, v));
-            match op {
-                Op::Add => a + c,
-                Op::Sub => a - c,
-                Op::Mul => a * c,
-                Op::Div => a / c,
-                Op::Pow => a.powf(c),
-                Op::Lt => b(a < c),
-                Op::Gt => b(a > c),
-                Op::Le => b(a <= c),
-                Op::Ge => b(a >= c),
-            }
-        }
+        Node::Bin(op, a, c) => apply(*op, eval(a, v), eval(c, v)),
+        Node::Chain(first, rest) => rest
+            .iter()
+            .fold(eval(first, v), |acc, (op, c)| apply(*op, acc, eval(c, v))),
         Node::Call(f, args) => {
             let a = |k: usize| eval(&args[k], v);
             match f {
@@ -186,7 +201,68 @@ fn eval(n: &Node, v: &[f64; 4]) -> f64 {
     }
 }
 
-type Unknown = Option<(usize, String)>;
+/// Parse state: the text's length (to turn what is left into an offset),
+/// the nesting depth, and the first error found by meaning (an unknown
+/// name, a wrong arity, too deep a nesting) with its offset.
+struct Ctx {
+    len: usize,
+    depth: usize,
+    unknown: Option<(usize, String)>,
+}
+
+impl Ctx {
+    fn offset(&self, rest: &str) -> usize {
+        self.len - rest.len()
+    }
+
+    fn note(&mut self, rest: &str, msg: String) {
+        let at = self.offset(rest);
+        self.unknown.get_or_insert((at, msg));
+    }
+}
+
+/// Runs `f` one nesting level deeper; past [`MAX_DEPTH`] parsing stops
+/// with an error at `i`.
+fn nested<'a>(
+    i: &'a str,
+    c: &mut Ctx,
+    f: impl FnOnce(&'a str, &mut Ctx) -> IResult<&'a str, Node>,
+) -> IResult<&'a str, Node> {
+    if c.depth >= MAX_DEPTH {
+        c.unknown = Some((c.offset(i), format!("nesting deeper than {MAX_DEPTH} in expression")));
+        return Err(nom::Err::Failure(nom::error::Error::new(
+            i,
+            nom::error::ErrorKind::TooLarge,
+        )));
+    }
+    c.depth += 1;
+    let out = f(i, c);
+    c.depth -= 1;
+    out
+}
+
+/// `first (op next)*` as one flat chain.
+fn chain<'a>(
+    i: &'a str,
+    c: &mut Ctx,
+    ops: (char, Op, char, Op),
+    next: fn(&'a str, &mut Ctx) -> IResult<&'a str, Node>,
+) -> IResult<&'a str, Node> {
+    let (mut i, first) = next(i, c)?;
+    let mut rest = Vec::new();
+    loop {
+        let Ok((r, op)) = ws(alt((char(ops.0), char(ops.2)))).parse(i) else {
+            break;
+        };
+        let (r, rhs) = next(r, c)?;
+        rest.push((if op == ops.0 { ops.1 } else { ops.3 }, rhs));
+        i = r;
+    }
+    if rest.is_empty() {
+        return Ok((i, first));
+    }
+    Ok((i, Node::Chain(Box::new(first), rest)))
+}
 
 fn ws<'a, O>(
     inner: impl Parser<&'a str, Output = O, Error = nom::error::Error<&'a str>>,
@@ -215,7 +291,7 @@ fn name(i: &str) -> IResult<&str, &str> {
     .parse(i)
 }
 
-fn expr<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
+fn expr<'a>(i: &'a str, u: &mut Ctx) -> IResult<&'a str, Node> {
     let (i, a) = sum(i, u)?;
     let cmp = ws(alt((tag("<="), tag(">="), tag("<"), tag(">")))).parse(i);
     match cmp {
@@ -233,56 +309,40 @@ fn expr<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
     }
 }
 
-fn sum<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
-    let (mut i, mut acc) = term(i, u)?;
-    loop {
-        let Ok((r, op)) = ws(alt((char('+'), char('-')))).parse(i) else {
-            return Ok((i, acc));
-        };
-        let (r, rhs) = term(r, u)?;
-        acc = Node::Bin(if op == '+' { Op::Add } else { Op::Sub }, Box::new(acc), Box::new(rhs));
-        i = r;
-    }
+fn sum<'a>(i: &'a str, u: &mut Ctx) -> IResult<&'a str, Node> {
+    chain(i, u, ('+', Op::Add, '-', Op::Sub), term)
 }
 
-fn term<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
-    let (mut i, mut acc) = unary(i, u)?;
-    loop {
-        let Ok((r, op)) = ws(alt((char('*'), char('/')))).parse(i) else {
-            return Ok((i, acc));
-        };
-        let (r, rhs) = unary(r, u)?;
-        acc = Node::Bin(if op == '*' { Op::Mul } else { Op::Div }, Box::new(acc), Box::new(rhs));
-        i = r;
-    }
+fn term<'a>(i: &'a str, u: &mut Ctx) -> IResult<&'a str, Node> {
+    chain(i, u, ('*', Op::Mul, '/', Op::Div), unary)
 }
 
-fn power<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
+fn power<'a>(i: &'a str, u: &mut Ctx) -> IResult<&'a str, Node> {
     let (i, base) = atom(i, u)?;
     match ws(char('^')).parse(i) {
         Ok((r, _)) => {
-            let (r, exp) = unary(r, u)?;
+            let (r, exp) = nested(r, u, unary)?;
             Ok((r, Node::Bin(Op::Pow, Box::new(base), Box::new(exp))))
         }
         Err(_) => Ok((i, base)),
     }
 }
 
-fn unary<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
+fn unary<'a>(i: &'a str, u: &mut Ctx) -> IResult<&'a str, Node> {
     if let Ok((r, _)) = ws(char('-')).parse(i) {
-        let (r, a) = unary(r, u)?;
+        let (r, a) = nested(r, u, unary)?;
         return Ok((r, Node::Neg(Box::new(a))));
     }
     power(i, u)
 }
 
-fn atom<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
+fn atom<'a>(i: &'a str, u: &mut Ctx) -> IResult<&'a str, Node> {
     let (i, _) = multispace0(i)?;
     if let Ok((r, x)) = number(i) {
         return Ok((multispace0(r)?.0, Node::Num(x)));
     }
     if let Ok((r, _)) = char::<_, nom::error::Error<&str>>('(').parse(i) {
-        let (r, inner) = expr(r, u)?;
+        let (r, inner) = nested(r, u, expr)?;
         let (r, _) = ws(char(')')).parse(r)?;
         return Ok((r, inner));
     }
@@ -291,7 +351,7 @@ fn atom<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
         let mut args = Vec::new();
         let mut rest = r2;
         loop {
-            let (r3, a) = expr(rest, u)?;
+            let (r3, a) = nested(rest, u, expr)?;
             args.push(a);
             if let Ok((r4, _)) = ws(char::<_, nom::error::Error<&str>>(',')).parse(r3) {
                 rest = r4;
@@ -302,24 +362,24 @@ fn atom<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
             break;
         }
         let Some(&(_, f, arity)) = FUNCS.iter().find(|(n, _, _)| *n == word) else {
-            u.get_or_insert((
-                0,
+            u.note(
+                i,
                 format!(
                     "unknown function `{word}`; known: {}",
                     FUNCS.iter().map(|f| f.0).collect::<Vec<_>>().join(", ")
                 ),
-            ));
+            );
             return Ok((rest, Node::Zero));
         };
         if args.len() != arity {
-            u.get_or_insert((
-                0,
+            u.note(
+                i,
                 format!(
                     "`{word}` takes {arity} argument{}, found {}",
                     if arity == 1 { "" } else { "s" },
                     args.len()
                 ),
-            ));
+            );
         }
         return Ok((rest, Node::Call(f, args)));
     }
@@ -328,7 +388,7 @@ fn atom<'a>(i: &'a str, u: &mut Unknown) -> IResult<&'a str, Node> {
         w => match VARS.iter().position(|v| *v == w) {
             Some(k) => Node::Var(k),
             None => {
-                u.get_or_insert((0, format!("unknown variable `{w}`; expressions know x, y, z, r and pi")));
+                u.note(i, format!("unknown variable `{w}`; expressions know x, y, z, r and pi"));
                 Node::Zero
             }
         },

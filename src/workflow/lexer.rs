@@ -1,5 +1,6 @@
 //! Tokens of the workflow language, produced with nom. Comments run from `#`
-//! to the end of the line; whitespace and newlines only separate tokens.
+//! to the end of the line (`\n`, `\r\n` or a lone `\r`); whitespace and
+//! newlines only separate tokens.
 
 use super::diagnostics::{Diagnostic, Diagnostics};
 use super::source::{SourceId, Span};
@@ -63,6 +64,15 @@ fn is_ident_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_'
 }
 
+/// A character that starts no token, comment or whitespace.
+fn is_stray(c: char) -> bool {
+    !(c.is_whitespace()
+        || is_ident_start(c)
+        || c.is_ascii_digit()
+        || matches!(c, '.' | '-' | '"' | '#')
+        || punct(c).is_some())
+}
+
 fn ident(i: &str) -> IResult<&str, &str> {
     recognize(pair(take_while1(is_ident_start), take_while(is_ident_char))).parse(i)
 }
@@ -80,7 +90,7 @@ fn number(i: &str) -> IResult<&str, &str> {
 
 fn whitespace_and_comments(i: &str) -> IResult<&str, ()> {
     let ws = take_while1(|c: char| c.is_whitespace());
-    let comment = recognize(pair(char('#'), take_while(|c| c != '\n')));
+    let comment = recognize(pair(char('#'), take_while(|c| c != '\n' && c != '\r')));
     many0(alt((ws, comment))).map(|_| ()).parse(i)
 }
 
@@ -94,7 +104,7 @@ fn string(i: &str) -> IResult<&str, Result<String, StrErr>> {
     let (mut rest, _) = tag("\"").parse(i)?;
     let mut out = String::new();
     loop {
-        let step: IResult<&str, char> = alt((none_of("\"\\\n"), char('\\'))).parse(rest);
+        let step: IResult<&str, char> = alt((none_of("\"\\\n\r"), char('\\'))).parse(rest);
         match step {
             Ok((r, '\\')) => match anychar::<_, nom::error::Error<&str>>(r) {
                 Ok((r2, c @ ('"' | '\\'))) => {
@@ -221,14 +231,22 @@ pub fn lex(text: &str, source: SourceId, diags: &mut Diagnostics) -> Vec<Token> 
             });
             rest = &rest[1..];
         } else {
-            let span = Span::new(source, start, start + c.len_utf8());
+            // A run of stray characters is one error, not one per character.
+            let len = rest.find(|c: char| !is_stray(c)).unwrap_or(rest.len());
+            let span = Span::new(source, start, start + len);
+            let count = rest[..len].chars().count();
             let shown = if c.is_control() {
                 format!("character U+{:04X}", c as u32)
             } else {
                 format!("character `{c}`")
             };
-            diags.push(Diagnostic::error(span, format!("unexpected {shown}")));
-            rest = &rest[c.len_utf8()..];
+            let msg = if count == 1 {
+                format!("unexpected {shown}")
+            } else {
+                format!("unexpected {shown} and {} more stray characters", count - 1)
+            };
+            diags.push(Diagnostic::error(span, msg));
+            rest = &rest[len..];
         }
     }
     tokens

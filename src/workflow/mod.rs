@@ -91,7 +91,18 @@ pub fn load_bytes(name: &str, bytes: &[u8], overrides: &[String]) -> Result<Work
             source: text,
             overrides: overrides.to_vec(),
         }),
-        _ => Err(invalid(&diags, &sources)),
+        Some(_) => Err(invalid(&diags, &sources)),
+        None => {
+            // Every failure should have reported its cause; never answer
+            // with an empty report.
+            if diags.is_empty() {
+                diags.push(Diagnostic::error(
+                    Span::new(id, 0, 0),
+                    "the workflow could not be resolved, for a reason no check named",
+                ));
+            }
+            Err(invalid(&diags, &sources))
+        }
     }
 }
 

@@ -16,11 +16,17 @@ use super::units::{self, Unit};
 /// Stop collecting after this many errors: later ones are usually echoes.
 const MAX_ERRORS: usize = 50;
 
+/// Deepest nesting of blocks, vectors and lists the parser accepts: far
+/// beyond any real workflow, and far below what would exhaust the stack.
+pub const MAX_DEPTH: usize = 256;
+
 struct Parser<'t> {
     tokens: &'t [Token],
     pos: usize,
     end: Span,
     diags: &'t mut Diagnostics,
+    /// Blocks and brackets open at `pos`.
+    depth: usize,
 }
 
 /// Parses a whole workflow. `len` is the text length, used to locate
@@ -31,6 +37,7 @@ pub fn parse(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnos
         pos: 0,
         end: Span::new(source, len, len),
         diags,
+        depth: 0,
     };
     let mut entries = Vec::new();
     while p.pos < p.tokens.len() && p.diags.len() < MAX_ERRORS {
@@ -57,6 +64,7 @@ pub fn parse_value(tokens: &[Token], source: SourceId, len: usize, diags: &mut D
         pos: 0,
         end: Span::new(source, len, len),
         diags,
+        depth: 0,
     };
     let v = p.value()?;
     if let Some(t) = p.tokens.get(p.pos) {
@@ -94,23 +102,43 @@ impl Parser<'_> {
         self.peek().map_or("the end of the file".into(), Tok::describe)
     }
 
-    /// Skips one token, or a whole bracketed group starting at it.
+    /// Skips one token, or a whole bracketed group starting at it. A loop
+    /// with its own stack of closers, so any depth is skipped safely.
     fn skip_group(&mut self) {
-        let open = self.peek().cloned();
-        self.pos += 1;
-        let close = match open {
-            Some(Tok::LBrace) => Tok::RBrace,
-            Some(Tok::LParen) => Tok::RParen,
-            Some(Tok::LBracket) => Tok::RBracket,
-            _ => return,
-        };
+        let mut closers = Vec::new();
         while let Some(t) = self.peek() {
-            if *t == close {
-                self.pos += 1;
+            match t {
+                Tok::LBrace => closers.push(Tok::RBrace),
+                Tok::LParen => closers.push(Tok::RParen),
+                Tok::LBracket => closers.push(Tok::RBracket),
+                t if closers.last() == Some(t) => {
+                    closers.pop();
+                }
+                _ => {}
+            }
+            self.pos += 1;
+            if closers.is_empty() {
                 return;
             }
-            self.skip_group();
         }
+    }
+
+    /// Runs `inner` on the group opening at `pos`, one level deeper; past
+    /// [`MAX_DEPTH`] the group is reported and skipped instead.
+    fn nested<T>(&mut self, inner: impl FnOnce(&mut Self) -> Option<T>) -> Option<T> {
+        if self.depth >= MAX_DEPTH {
+            let span = self.span_here();
+            self.error(
+                Diagnostic::error(span, format!("nesting deeper than {MAX_DEPTH}"))
+                    .with_hint("blocks, vectors and lists may nest at most this deep"),
+            );
+            self.skip_group();
+            return None;
+        }
+        self.depth += 1;
+        let out = inner(self);
+        self.depth -= 1;
+        out
     }
 
     fn entry(&mut self) -> Option<Entry> {
@@ -135,7 +163,7 @@ impl Parser<'_> {
             Some(_) => Some(self.value()?),
         };
         let block = if self.peek() == Some(&Tok::LBrace) {
-            Some(self.block()?)
+            Some(self.nested(Self::block)?)
         } else {
             None
         };
@@ -196,7 +224,7 @@ impl Parser<'_> {
                 })
             }
             Some(Tok::LParen) => {
-                let items = self.sequence(Tok::RParen)?;
+                let items = self.nested(|p| p.sequence(Tok::RParen))?;
                 let close = self.prev_span();
                 let unit = self.unit()?;
                 let span = unit.as_ref().map_or(close, |u| u.span);
@@ -206,7 +234,7 @@ impl Parser<'_> {
                 })
             }
             Some(Tok::LBracket) => {
-                let items = self.sequence(Tok::RBracket)?;
+                let items = self.nested(|p| p.sequence(Tok::RBracket))?;
                 Some(Value {
                     kind: ValueKind::List(items),
                     span: start.to(self.prev_span()),
@@ -390,9 +418,10 @@ impl Parser<'_> {
 
     /// The unit as written, rebuilt from its tokens.
     fn text_of(&self, start: Span, span: Span) -> String {
-        self.tokens
+        let first = self.tokens.partition_point(|t| t.span.start < start.start);
+        self.tokens[first..]
             .iter()
-            .filter(|t| t.span.start >= start.start && t.span.end <= span.end)
+            .take_while(|t| t.span.end <= span.end)
             .map(|t| match &t.tok {
                 Tok::Ident(s) => s.clone(),
                 Tok::Number(n) => format!("{n}"),

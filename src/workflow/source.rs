@@ -59,7 +59,13 @@ impl Source {
     pub fn new(name: impl Into<String>, text: impl Into<String>) -> Self {
         let text = text.into();
         let mut line_starts = vec![0];
-        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        // A line ends at `\n`, `\r\n` or a lone `\r` (classic Mac files).
+        let bytes = text.as_bytes();
+        line_starts.extend(
+            (0..bytes.len())
+                .filter(|&i| bytes[i] == b'\n' || (bytes[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n')))
+                .map(|i| i + 1),
+        );
         Source {
             name: name.into(),
             text,

@@ -10,7 +10,7 @@ use crate::workflow::units::Dim;
 
 pub fn resolve_all(
     list: &[(String, &Entry)],
-    materials: &[(String, Material)],
+    materials: &[(String, Option<Material>)],
     sim: &Simulation,
     diags: &mut Diagnostics,
 ) -> Vec<Body> {
@@ -22,7 +22,7 @@ pub fn resolve_all(
 fn resolve(
     name: &str,
     e: &Entry,
-    materials: &[(String, Material)],
+    materials: &[(String, Option<Material>)],
     sim: &Simulation,
     diags: &mut Diagnostics,
 ) -> Option<Body> {
@@ -54,7 +54,8 @@ fn resolve(
             return None;
         };
         match materials.iter().position(|(n, _)| n == word) {
-            Some(i) => Some(i),
+            // A material that failed has its own errors; the body adds none.
+            Some(i) => materials[i].1.as_ref().map(|_| i),
             None => {
                 let names: Vec<&str> = materials.iter().map(|(n, _)| n.as_str()).collect();
                 let d = Diagnostic::error(v.span, format!("{context} uses undefined material `{word}`"));
@@ -69,7 +70,7 @@ fn resolve(
     });
     let region = region_e.and_then(|r| region(r, dim, diags));
     let lattice = lattice_e.and_then(|l| lattice(l, dim, diags));
-    let eos = material.map(|i| &materials[i].1.eos);
+    let eos = material.and_then(|i| materials[i].1.as_ref()).map(|m| &m.eos);
     let density = match (density_e, eos.and_then(|e| e.reference_density())) {
         (Some(d), _) => positive_profile(d, Dim::DENSITY, diags),
         (None, Some(rho0)) => Some(Profile::Uniform(rho0)),

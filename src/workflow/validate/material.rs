@@ -16,9 +16,11 @@ pub const TILLOTSON_ETA_CUT: f64 = 0.8;
 /// Default Tillotson sound-speed floor, as a fraction of √(A/ρ0).
 pub const TILLOTSON_CS_FLOOR: f64 = 0.01;
 
-pub fn resolve_all(list: &[(String, &Entry)], diags: &mut Diagnostics) -> Vec<(String, Material)> {
+/// Every declared material, `None` where it failed (and was reported), so
+/// that bodies using it add no "undefined material" error of their own.
+pub fn resolve_all(list: &[(String, &Entry)], diags: &mut Diagnostics) -> Vec<(String, Option<Material>)> {
     list.iter()
-        .filter_map(|(name, e)| resolve(name, e, diags).map(|m| (name.clone(), m)))
+        .map(|(name, e)| (name.clone(), resolve(name, e, diags)))
         .collect()
 }
 

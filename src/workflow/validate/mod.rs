@@ -14,6 +14,7 @@ use super::diagnostics::{did_you_mean, Diagnostic, Diagnostics};
 use super::source::Span;
 use crate::config::Config;
 use reader::block_name;
+use std::collections::HashMap;
 
 /// Top-level blocks; `simulation`, `material`, `body` and `run` are required.
 pub const TOP_LEVEL: &[&str] = &[
@@ -49,11 +50,15 @@ fn single<'a>(slot: &mut Option<&'a Entry>, e: &'a Entry, diags: &mut Diagnostic
     }
 }
 
-fn named<'a>(list: &mut Vec<(String, &'a Entry)>, e: &'a Entry, diags: &mut Diagnostics) {
+/// Names already taken, per kind of block: a hash, so that a file of many
+/// blocks is checked in linear time.
+type Taken<'a> = HashMap<(&'a str, String), &'a Entry>;
+
+fn named<'a>(list: &mut Vec<(String, &'a Entry)>, taken: &mut Taken<'a>, e: &'a Entry, diags: &mut Diagnostics) {
     let Some(name) = block_name(e, diags) else {
         return;
     };
-    if let Some((_, first)) = list.iter().find(|(n, _)| *n == name) {
+    if let Some(first) = taken.get(&(e.key.value.as_str(), name.clone())) {
         diags.push(
             Diagnostic::error(e.span(), format!("duplicate {} `{name}`", e.key.value))
                 .with_note(first.key.span, "first defined here")
@@ -61,17 +66,19 @@ fn named<'a>(list: &mut Vec<(String, &'a Entry)>, e: &'a Entry, diags: &mut Diag
         );
         return;
     }
+    taken.insert((e.key.value.as_str(), name.clone()), e);
     list.push((name, e));
 }
 
 fn group<'a>(doc: &'a Document, diags: &mut Diagnostics) -> Parts<'a> {
     let mut parts = Parts::default();
+    let mut taken = Taken::default();
     for e in &doc.entries {
         match e.key.value.as_str() {
             "simulation" => single(&mut parts.simulation, e, diags),
-            "material" => named(&mut parts.materials, e, diags),
-            "body" => named(&mut parts.bodies, e, diags),
-            "deposit" => named(&mut parts.deposits, e, diags),
+            "material" => named(&mut parts.materials, &mut taken, e, diags),
+            "body" => named(&mut parts.bodies, &mut taken, e, diags),
+            "deposit" => named(&mut parts.deposits, &mut taken, e, diags),
             "run" => single(&mut parts.run, e, diags),
             "output" => single(&mut parts.output, e, diags),
             "checkpoint" => single(&mut parts.checkpoint, e, diags),
@@ -142,7 +149,7 @@ pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<C
         viscosity: sim.viscosity,
         domain: sim.domain,
         gravity: sim.gravity,
-        materials: materials.into_iter().map(|(_, m)| m).collect(),
+        materials: materials.into_iter().map(|(_, m)| m).collect::<Option<_>>()?,
         bodies,
         deposits,
         run: run?,

@@ -23,8 +23,10 @@ impl<'a> BlockReader<'a> {
     /// Reads `block`, reporting keys given twice.
     pub fn new(block: &'a Block, context: impl Into<String>, diags: &mut Diagnostics) -> Self {
         let context = context.into();
-        for (i, e) in block.entries.iter().enumerate() {
-            if let Some(first) = block.entries[..i].iter().find(|f| f.key.value == e.key.value) {
+        let mut seen = std::collections::HashMap::new();
+        for e in &block.entries {
+            let first: &Entry = seen.entry(e.key.value.as_str()).or_insert(e);
+            if !std::ptr::eq(first, e) {
                 diags.push(
                     Diagnostic::error(e.key.span, format!("duplicate key `{}` in {context}", e.key.value))
                         .with_note(first.key.span, "first set here")
@@ -194,14 +196,25 @@ pub fn non_negative(e: &Entry, dim: Dim, diags: &mut Diagnostics) -> Option<f64>
     check(e, quantity(e, dim, diags), |x| x >= 0.0, "zero or positive", diags)
 }
 
-/// A whole number ≥ `min`.
+/// Largest whole number a count may be: every such integer is exact in f64.
+pub const MAX_INTEGER: u64 = 1_000_000_000_000_000;
+
+/// A whole number ≥ `min` (and at most [`MAX_INTEGER`]).
 pub fn integer(e: &Entry, min: u64, diags: &mut Diagnostics) -> Option<u64> {
+    integer_in(e, min, MAX_INTEGER, diags)
+}
+
+/// A whole number in `[min, max]`; the error names the allowed range.
+pub fn integer_in(e: &Entry, min: u64, max: u64, diags: &mut Diagnostics) -> Option<u64> {
     let x = quantity(e, Dim::NONE, diags)?;
-    if x.fract() != 0.0 || x < min as f64 || x > 1e15 {
+    if x.fract() != 0.0 || x < min as f64 || x > max as f64 {
         let span = e.value.as_ref().map_or(e.key.span, |v| v.span);
         diags.push(Diagnostic::error(
             span,
-            format!("`{}` must be a whole number ≥ {min}, found {x}", e.key.value),
+            format!(
+                "`{}` must be a whole number from {min} to {max}, found {x}",
+                e.key.value
+            ),
         ));
         return None;
     }

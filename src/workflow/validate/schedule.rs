@@ -164,10 +164,9 @@ pub fn checkpoint(e: Option<&Entry>, diags: &mut Diagnostics) -> Option<Checkpoi
         Some((x, true)) => reader::integer(x, 1, diags).map(CheckpointCadence::Steps),
         None => Some(default),
     });
-    let keep = r
-        .get("keep")
-        .map_or(Some(CHECKPOINT_KEEP as u64), |k| reader::integer(k, 1, diags));
-    let keep = keep.and_then(|k| u32::try_from(k).ok());
+    let keep = r.get("keep").map_or(Some(CHECKPOINT_KEEP), |k| {
+        reader::integer_in(k, 1, u32::MAX.into(), diags).map(|k| k as u32)
+    });
     let dir = dir(&mut r, diags);
     r.finish(diags);
     Some(Checkpoint {

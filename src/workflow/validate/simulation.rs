@@ -33,8 +33,30 @@ pub fn default_eta(kind: KernelKind) -> f64 {
     }
 }
 
+/// Whether a simulation name is plain: it names the output and checkpoint
+/// directories, so it must not climb out of them, hide them or hold a
+/// separator or control character.
+pub fn plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+}
+
 pub fn resolve(e: &Entry, diags: &mut Diagnostics) -> Option<Simulation> {
-    let name = block_name(e, diags);
+    let name = block_name(e, diags).filter(|n| {
+        let ok = plain_name(n);
+        if !ok {
+            let span = e.value.as_ref().map_or(e.key.span, |v| v.span);
+            diags.push(
+                Diagnostic::error(span, format!("simulation name {n:?} is not a plain name")).with_hint(
+                    "the name becomes a directory: use letters, digits, `_`, `-` and `.`, not starting with `.`",
+                ),
+            );
+        }
+        ok
+    });
     let block = reader::block(e, "simulation \"name\" { dimensions 2 }", diags)?;
     let mut r = BlockReader::new(block, "`simulation`", diags);
     let dimensions = r
