@@ -1,8 +1,49 @@
 //! Particle-count estimates from region volumes, for `ejecta check` and
 //! planning; the initial-condition generator gives exact counts.
 
-use super::{Body, Domain, Region};
+use super::{Body, Config, Domain, Region, Thermal};
+use crate::eos::EquationOfState;
 use std::f64::consts::PI;
+
+/// A point inside the region, where its initial fields are sampled.
+fn representative_point(region: &Region) -> Vec<f64> {
+    match region {
+        Region::Box { min, max } => min.iter().zip(max).map(|(a, b)| 0.5 * (a + b)).collect(),
+        Region::Sphere { center, .. } | Region::Cylinder { center, .. } => center.clone(),
+        Region::Halfspace { point, .. } => point.clone(),
+    }
+}
+
+/// The first time step, roughly: CFL × h / (c + |v|) over the bodies, with
+/// each body's fields taken at one point of its region. `None` when no
+/// body gives a finite positive step, or a deposit sets the first step.
+pub fn first_step(c: &Config) -> Option<f64> {
+    if !c.deposits.is_empty() {
+        return None;
+    }
+    let d = c.dimensions;
+    let dt = c.bodies.iter().filter_map(|b| {
+        let x = representative_point(&b.region);
+        let eos = &c.materials[b.material].eos;
+        let rho = b.density.at(&x);
+        let u = match &b.thermal {
+            Thermal::InternalEnergy(u) => u.at(&x),
+            Thermal::Pressure(p) => eos.internal_energy(rho, p.at(&x)).ok()?,
+        };
+        let v = b.velocity.iter().map(|p| p.at(&x).powi(2)).sum::<f64>().sqrt();
+        let site = b.lattice.spacing.iter().product::<f64>() * b.lattice.kind.site_volume_factor(d);
+        let h = c.kernel.eta(d) * site.powf(1.0 / d as f64);
+        let dt = c.run.cfl * h / (eos.sound_speed(rho, u) + v);
+        (dt.is_finite() && dt > 0.0).then_some(dt)
+    });
+    dt.reduce(f64::min)
+}
+
+/// Steps to the end, roughly, from the first step (and `max_steps`).
+pub fn steps(c: &Config) -> Option<f64> {
+    let n = (c.run.end_time / first_step(c)?).ceil();
+    Some(c.run.max_steps.map_or(n, |m| n.min(m as f64)))
+}
 
 /// Expected number of lattice sites of `body`, clipped to the domain's bounds.
 pub fn particles(body: &Body, domain: &Domain, dim: usize) -> f64 {

@@ -4,6 +4,7 @@
 //! snapshot and checkpoint, and read back on restart.
 
 pub mod estimate;
+pub mod memory;
 pub mod summary;
 
 use crate::eos::Eos;
@@ -358,6 +359,21 @@ pub const SNAPSHOT_FIELDS: &[&str] = &[
 ];
 
 impl Config {
+    /// Kernel supports (`h_max` times the kernel's `gamma`) must stay below
+    /// half a periodic box, for the minimum image.
+    pub fn check_support_fits(&self, h_max: f64, gamma: f64) -> Result<(), String> {
+        let (Some(lo), Some(hi)) = (&self.domain.min, &self.domain.max) else {
+            return Ok(());
+        };
+        let support = h_max * gamma;
+        for (a, b) in self.domain.boundary.iter().enumerate() {
+            if *b == Boundary::Periodic && 2.0 * support >= hi[a] - lo[a] {
+                return Err(format!("the kernel support ({support:e} m) exceeds half the periodic box along axis {a} ({:e} m); use more particles or a smaller eta", hi[a] - lo[a]));
+            }
+        }
+        Ok(())
+    }
+
     pub fn to_ron(&self) -> String {
         ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default()).expect("the configuration serialises")
     }

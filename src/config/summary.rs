@@ -1,8 +1,8 @@
 //! The human-readable plan printed by `ejecta check`.
 
 use super::{
-    estimate, Boundary, CheckpointCadence, Config, Geometry, OutputCadence, Region, Scheme, Smoothing, SsphDensity,
-    Thermal,
+    estimate, memory, Boundary, CheckpointCadence, Config, Geometry, OutputCadence, Region, Scheme, Smoothing,
+    SsphDensity, Thermal,
 };
 use crate::eos::Eos;
 use std::fmt::Write;
@@ -34,6 +34,71 @@ fn eos_str(eos: &Eos) -> String {
         Eos::StiffenedGas(s) => format!("stiffened gas, gamma {}, p_inf {} Pa", s.gamma, s.p_inf),
         Eos::Murnaghan(m) => format!("Murnaghan, rho0 {} kg/m3, K0 {} Pa, n {}", m.rho0, m.k0, m.n),
     }
+}
+
+/// More snapshots than this draws a warning from `ejecta check`.
+pub const MAX_SNAPSHOTS: f64 = 10_000.0;
+
+/// Snapshots the output cadence writes, the initial one included, given
+/// the estimated number of steps for a cadence in steps.
+pub fn snapshot_count(c: &Config, steps: Option<f64>) -> Option<f64> {
+    match c.output.cadence {
+        OutputCadence::Time(dt) => Some((c.run.end_time / dt).floor() + 1.0),
+        OutputCadence::Steps(n) => steps.map(|s| (s / n as f64).floor() + 1.0),
+    }
+}
+
+/// Bytes of one snapshot, roughly: 8 per value of every field written.
+fn snapshot_bytes(c: &Config, particles: f64) -> f64 {
+    let fields = if c.output.fields.is_empty() {
+        super::SNAPSHOT_FIELDS.len()
+    } else {
+        c.output.fields.len()
+    };
+    // Coordinates and velocities have D values each.
+    particles * 8.0 * (fields + 2 * (c.dimensions - 1)) as f64
+}
+
+/// A count that may be astronomically large, as `~12` or `~1.000e300`.
+fn count(n: f64) -> String {
+    if n < 1e9 {
+        format!("~{n:.0}")
+    } else {
+        format!("~{n:.3e}")
+    }
+}
+
+/// What `ejecta check` warns of without refusing: cadences that would write
+/// more snapshots or checkpoints than a run has steps, or than anyone reads.
+pub fn warnings(c: &Config) -> Vec<String> {
+    let steps = estimate::steps(c);
+    let (_, particles) = particle_estimates(c);
+    let mut out = Vec::new();
+    if let Some(n) = snapshot_count(c, steps) {
+        let too_many = n > MAX_SNAPSHOTS || steps.is_some_and(|s| n > s + 1.0);
+        if too_many {
+            out.push(format!(
+                "the output cadence writes {} snapshots ({} in all), {}; raise `output.every`",
+                count(n),
+                memory::bytes(n * snapshot_bytes(c, particles)),
+                match steps {
+                    Some(s) if n > s + 1.0 => format!("more than the {} steps the run takes", count(s)),
+                    _ => format!("more than {MAX_SNAPSHOTS}"),
+                }
+            ));
+        }
+    }
+    if let (CheckpointCadence::Steps(k), Some(s)) = (c.checkpoint.cadence, steps) {
+        let n = (s / k as f64).floor();
+        if n > MAX_SNAPSHOTS {
+            out.push(format!(
+                "the checkpoint cadence writes {} checkpoints of about {} each; raise `checkpoint.every_steps`",
+                count(n),
+                memory::bytes(particles * memory::bytes_per_particle(c) / 4.0)
+            ));
+        }
+    }
+    out
 }
 
 /// Estimated particles per body, and their total.
@@ -158,9 +223,25 @@ pub fn summary(c: &Config) -> String {
         let _ = write!(run, ", dt_min {m} s");
     }
     let _ = writeln!(s, "  run         {run}");
+    let steps = estimate::steps(c);
+    if let Some(n) = steps {
+        let _ = writeln!(s, "  steps       {} (from the first time step)", count(n));
+    }
+    let _ = writeln!(
+        s,
+        "  memory      ~{} ({:.0} bytes per particle){}",
+        memory::bytes(memory::estimate(c)),
+        memory::bytes_per_particle(c),
+        memory::machine().map_or(String::new(), |m| format!(
+            ", of {} on this machine",
+            memory::bytes(m as f64)
+        ))
+    );
+    let snapshots = snapshot_count(c, steps).map_or(String::new(), |n| format!(" ({} snapshots)", count(n)));
     let out = match c.output.cadence {
-        OutputCadence::Time(dt) => format!("every {dt} s (~{} snapshots)", (r.end_time / dt).floor() as u64 + 1),
-        OutputCadence::Steps(n) => format!("every {n} steps"),
+        OutputCadence::Time(dt) if !(1e-6..1e9).contains(&dt) => format!("every {dt:e} s{snapshots}"),
+        OutputCadence::Time(dt) => format!("every {dt} s{snapshots}"),
+        OutputCadence::Steps(n) => format!("every {n} steps{snapshots}"),
     };
     let fields = if c.output.fields.is_empty() {
         "all fields".to_string()
@@ -178,5 +259,8 @@ pub fn summary(c: &Config) -> String {
         c.checkpoint.keep,
         c.checkpoint_dir()
     );
+    for w in warnings(c) {
+        let _ = writeln!(s, "warning: {w}");
+    }
     s
 }

@@ -135,6 +135,112 @@ pub fn generate_share<const D: usize>(config: &Config, comm: &Comm) -> Result<(S
     Ok((s, filled?))
 }
 
+/// Which initial field of a body is invalid at a site.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Field {
+    Density,
+    /// The pressure or internal energy.
+    Thermal,
+    Velocity,
+}
+
+/// An initial state that cannot be built, with the field and site at fault.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SiteError {
+    pub field: Field,
+    pub message: String,
+}
+
+/// Density, internal energy and velocity of `body` at site `x`.
+fn site_state<const D: usize>(
+    body: &Body,
+    eos: &crate::eos::Eos,
+    x: &[f64; D],
+) -> Result<(f64, f64, [f64; D]), SiteError> {
+    let fail = |field, message| Err(SiteError { field, message });
+    let bad = |what: &str, v: f64| format!("body `{}`: {what} is {v} at {x:?}", body.name);
+    let rho = body.density.at(x);
+    // The density first: the EOS cannot be asked about a negative one.
+    if !(rho.is_finite() && rho > 0.0) {
+        return fail(Field::Density, bad("the density", rho));
+    }
+    let u = match &body.thermal {
+        Thermal::InternalEnergy(u) => Ok(u.at(x)),
+        Thermal::Pressure(p) => eos.internal_energy(rho, p.at(x)).map_err(|e| e.to_string()),
+    };
+    let u = match u {
+        Ok(u) if u.is_finite() && u >= 0.0 => u,
+        Ok(u) => return fail(Field::Thermal, bad("the internal energy", u)),
+        Err(e) => return fail(Field::Thermal, format!("body `{}` at {x:?}: {e}", body.name)),
+    };
+    let v: [f64; D] = std::array::from_fn(|a| body.velocity[a].at(x));
+    if let Some(c) = v.iter().find(|c| !c.is_finite()) {
+        return fail(Field::Velocity, bad("the velocity", *c));
+    }
+    Ok((rho, u, v))
+}
+
+/// What a dry run of the set-up found: the sites of each body, and whether
+/// each deposit reaches one. Counts are exact only when `exact`; otherwise
+/// a coarser lattice was walked, for the fields only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Survey {
+    pub sites: Vec<usize>,
+    pub deposit_reached: Vec<bool>,
+    pub exact: bool,
+}
+
+/// Walks every body's sites (at most about `max_sites` in all, on coarser
+/// lattices beyond that), evaluating the initial fields, without building
+/// the state: `ejecta check` finds what set-up would refuse.
+pub fn survey(config: &Config, max_sites: f64) -> Result<Survey, (usize, SiteError)> {
+    match config.dimensions {
+        1 => survey_d::<1>(config, max_sites),
+        2 => survey_d::<2>(config, max_sites),
+        _ => survey_d::<3>(config, max_sites),
+    }
+}
+
+fn survey_d<const D: usize>(config: &Config, max_sites: f64) -> Result<Survey, (usize, SiteError)> {
+    let (_, total) = crate::config::summary::particle_estimates(config);
+    let exact = total <= max_sites;
+    let mut coarse;
+    let config = if exact {
+        config
+    } else {
+        coarse = config.clone();
+        let k = (total / max_sites).powf(1.0 / D as f64);
+        for b in &mut coarse.bodies {
+            b.lattice.spacing.iter_mut().for_each(|s| *s *= k);
+        }
+        &coarse
+    };
+    let period = periods::<D>(config);
+    let mut sites = vec![0; config.bodies.len()];
+    let mut reached = vec![false; config.deposits.len()];
+    for (b, body) in config.bodies.iter().enumerate() {
+        let eos = &config.materials[body.material].eos;
+        let mut error = None;
+        each_site::<D>(config, b, |x| {
+            sites[b] += 1;
+            if error.is_none() {
+                error = site_state(body, eos, &x).err();
+            }
+            for (d, dep) in config.deposits.iter().enumerate() {
+                reached[d] |= deposit_shape(distance(&x, &dep.center, &period) / dep.radius) > 0.0;
+            }
+        });
+        if let Some(e) = error {
+            return Err((b, e));
+        }
+    }
+    Ok(Survey {
+        sites,
+        deposit_reached: reached,
+        exact,
+    })
+}
+
 /// Pushes the particles with ids in `keep` onto `s`, body by body, and
 /// returns the number of particles in all.
 fn fill<const D: usize>(config: &Config, keep: &std::ops::Range<usize>, s: &mut State<D>) -> Result<usize, String> {
@@ -151,24 +257,10 @@ fn fill<const D: usize>(config: &Config, keep: &std::ops::Range<usize>, s: &mut 
             if error.is_some() || !keep.contains(&id) {
                 return;
             }
-            let rho = body.density.at(&x);
-            let u = match &body.thermal {
-                Thermal::InternalEnergy(u) => Ok(u.at(&x)),
-                Thermal::Pressure(p) => eos.internal_energy(rho, p.at(&x)).map_err(|e| e.to_string()),
+            let (rho, u, v) = match site_state(body, eos, &x) {
+                Ok(state) => state,
+                Err(e) => return error = Some(e.message),
             };
-            let bad = |what: &str, v: f64| format!("body `{}`: {what} is {v} at {x:?}", body.name);
-            let u = match u {
-                Ok(u) if u.is_finite() && u >= 0.0 => u,
-                Ok(u) => return error = Some(bad("the internal energy", u)),
-                Err(e) => return error = Some(format!("body `{}` at {x:?}: {e}", body.name)),
-            };
-            if !(rho.is_finite() && rho > 0.0) {
-                return error = Some(bad("the density", rho));
-            }
-            let v: [f64; D] = std::array::from_fn(|a| body.velocity[a].at(&x));
-            if v.iter().any(|c| !c.is_finite()) {
-                return error = Some(bad("the velocity", f64::NAN));
-            }
             s.id.push(id as u64);
             s.body.push(b as u32);
             s.material.push(body.material as u32);
@@ -204,41 +296,48 @@ fn fill<const D: usize>(config: &Config, keep: &std::ops::Range<usize>, s: &mut 
     Ok(next_id)
 }
 
+/// The M4 shape of a deposit; its normalisation cancels in the weights.
+fn deposit_shape(q: f64) -> f64 {
+    if q >= 1.0 {
+        0.0
+    } else {
+        (1.0 - q).powi(3) - 4.0 * (0.5 - q).max(0.0).powi(3)
+    }
+}
+
+/// The length of each periodic axis, 0 on the others.
+fn periods<const D: usize>(config: &Config) -> [f64; D] {
+    std::array::from_fn(
+        |a| match (&config.domain.min, &config.domain.max, config.domain.boundary[a]) {
+            (Some(lo), Some(hi), crate::config::Boundary::Periodic) => hi[a] - lo[a],
+            _ => 0.0,
+        },
+    )
+}
+
+/// Distance from `x` to `center`, by the minimum image on periodic axes.
+fn distance<const D: usize>(x: &[f64; D], center: &[f64], period: &[f64; D]) -> f64 {
+    (0..D)
+        .map(|a| {
+            let mut d = x[a] - center[a];
+            if period[a] > 0.0 {
+                d -= period[a] * (d / period[a]).round();
+            }
+            d * d
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// Adds `dep.energy` as internal energy, weighted by the cubic spline of
 /// support `dep.radius` around the centre (minimum image on periodic axes).
 /// The weights' total is summed exactly, over every rank's share.
 fn deposit<const D: usize>(s: &mut State<D>, dep: &Deposit, config: &Config, comm: &Comm) -> Result<(), String> {
-    // The M4 shape; its normalisation cancels in the weights.
-    let shape = |q: f64| {
-        if q >= 1.0 {
-            0.0
-        } else {
-            (1.0 - q).powi(3) - 4.0 * (0.5 - q).max(0.0).powi(3)
-        }
-    };
-    let period: Vec<f64> = (0..D)
-        .map(
-            |a| match (&config.domain.min, &config.domain.max, config.domain.boundary[a]) {
-                (Some(lo), Some(hi), crate::config::Boundary::Periodic) => hi[a] - lo[a],
-                _ => 0.0,
-            },
-        )
-        .collect();
+    let period = periods::<D>(config);
     let weights: Vec<f64> = s
         .pos
         .iter()
-        .map(|x| {
-            let r2: f64 = (0..D)
-                .map(|a| {
-                    let mut d = x[a] - dep.center[a];
-                    if period[a] > 0.0 {
-                        d -= period[a] * (d / period[a]).round();
-                    }
-                    d * d
-                })
-                .sum();
-            shape(r2.sqrt() / dep.radius)
-        })
+        .map(|x| deposit_shape(distance(x, &dep.center, &period) / dep.radius))
         .collect();
     let total = comm.exact_sum(crate::parallel::accumulate(s.len(), |i| weights[i] * s.mass[i]));
     if total <= 0.0 {

@@ -394,7 +394,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
                 c.kernel.kind.name()
             );
             let h_max = comm.max_f64(state.h.iter().copied().fold(0.0, f64::max));
-            check_support_fits(c, h_max, K::GAMMA)?;
+            c.check_support_fits(h_max, K::GAMMA).map_err(RunError::Setup)?;
             let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone())
                 .map_err(|f| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f))))?;
             write(&mut sim, 0)?;
@@ -643,20 +643,6 @@ fn describe_initial(c: &Config, f: &Failure) -> String {
         "{}: {} (value {:e}) at particle index {} of workflow `{}`",
         f.quantity, f.reason, f.value, f.index, c.name
     )
-}
-
-/// Kernel supports must stay below half a periodic box (minimum image).
-fn check_support_fits(c: &Config, h_max: f64, gamma: f64) -> Result<(), RunError> {
-    let (Some(lo), Some(hi)) = (&c.domain.min, &c.domain.max) else {
-        return Ok(());
-    };
-    let hmax = h_max * gamma;
-    for (a, b) in c.domain.boundary.iter().enumerate() {
-        if *b == Boundary::Periodic && 2.0 * hmax >= hi[a] - lo[a] {
-            return Err(RunError::Setup(format!("the kernel support ({hmax:e} m) exceeds half the periodic box along axis {a} ({:e} m); use more particles or a smaller eta", hi[a] - lo[a])));
-        }
-    }
-    Ok(())
 }
 
 /// Total energy, summed exactly, so the value depends on neither the

@@ -46,17 +46,51 @@ impl fmt::Display for LoadError {
 
 impl std::error::Error for LoadError {}
 
+/// How far validation goes beyond the language.
+#[derive(Clone, Debug)]
+pub struct LoadOptions {
+    /// Accept a scene whose estimated memory exceeds `memory` (`run --force`).
+    pub allow_oversize: bool,
+    /// Bytes the run may use; `None` checks no memory.
+    pub memory: Option<u64>,
+}
+
+impl Default for LoadOptions {
+    /// Refuse what cannot fit this machine's memory.
+    fn default() -> Self {
+        LoadOptions {
+            allow_oversize: false,
+            memory: crate::config::memory::machine(),
+        }
+    }
+}
+
 /// Reads, parses and validates a workflow file with `--set` overrides.
 pub fn load_file(path: &Path, overrides: &[String]) -> Result<Workflow, LoadError> {
+    load_file_with(path, overrides, &LoadOptions::default())
+}
+
+/// As [`load_file`], with explicit [`LoadOptions`].
+pub fn load_file_with(path: &Path, overrides: &[String], options: &LoadOptions) -> Result<Workflow, LoadError> {
     let bytes = std::fs::read(path).map_err(|cause| LoadError::Io {
         path: path.display().to_string(),
         cause,
     })?;
-    load_bytes(&path.display().to_string(), &bytes, overrides)
+    load_bytes_with(&path.display().to_string(), &bytes, overrides, options)
 }
 
 /// As [`load_file`], from bytes already read; `name` is used in messages.
 pub fn load_bytes(name: &str, bytes: &[u8], overrides: &[String]) -> Result<Workflow, LoadError> {
+    load_bytes_with(name, bytes, overrides, &LoadOptions::default())
+}
+
+/// As [`load_bytes`], with explicit [`LoadOptions`].
+pub fn load_bytes_with(
+    name: &str,
+    bytes: &[u8],
+    overrides: &[String],
+    options: &LoadOptions,
+) -> Result<Workflow, LoadError> {
     let mut sources = SourceMap::default();
     let mut diags = Diagnostics::default();
     let text = match std::str::from_utf8(bytes) {
@@ -85,7 +119,7 @@ pub fn load_bytes(name: &str, bytes: &[u8], overrides: &[String]) -> Result<Work
     if !diags.is_empty() {
         return Err(invalid(&diags, &sources));
     }
-    match validate::resolve(&doc, Span::new(id, 0, text.len()), &mut diags) {
+    match validate::resolve(&doc, Span::new(id, 0, text.len()), options, &mut diags) {
         Some(config) if diags.is_empty() => Ok(Workflow {
             config,
             source: text,

@@ -7,11 +7,13 @@ mod deposit;
 mod material;
 pub mod reader;
 mod schedule;
+mod setup;
 mod simulation;
 
 use super::ast::{Document, Entry};
 use super::diagnostics::{did_you_mean, Diagnostic, Diagnostics};
 use super::source::Span;
+use super::LoadOptions;
 use crate::config::Config;
 use reader::block_name;
 use std::collections::HashMap;
@@ -96,7 +98,7 @@ fn group<'a>(doc: &'a Document, diags: &mut Diagnostics) -> Parts<'a> {
 
 /// Resolves a parsed workflow. `whole` spans the whole main file, for errors
 /// about what is missing from it.
-pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<Config> {
+pub fn resolve(doc: &Document, whole: Span, options: &LoadOptions, diags: &mut Diagnostics) -> Option<Config> {
     if doc.entries.is_empty() {
         diags.push(Diagnostic::error(whole, "the workflow is empty").with_hint(
             "a workflow needs `simulation`, `material`, `body` and `run` blocks; see workflows/quickstart.ej",
@@ -140,7 +142,7 @@ pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<C
     if diags.len() > errors_before {
         return None;
     }
-    Some(Config {
+    let config = Config {
         name: sim.name,
         dimensions: sim.dimensions,
         geometry: sim.geometry,
@@ -155,5 +157,7 @@ pub fn resolve(doc: &Document, whole: Span, diags: &mut Diagnostics) -> Option<C
         run: run?,
         output: output?,
         checkpoint: checkpoint?,
-    })
+    };
+    setup::check(&config, &parts, options, diags);
+    (diags.len() == errors_before).then_some(config)
 }
