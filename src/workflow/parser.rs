@@ -27,6 +27,9 @@ struct Parser<'t> {
     diags: &'t mut Diagnostics,
     /// Blocks and brackets open at `pos`.
     depth: usize,
+    /// Set once a group past [`MAX_DEPTH`] was skipped: the groups around it
+    /// are then left unclosed, and saying so for each is only noise.
+    too_deep: bool,
 }
 
 /// Parses a whole workflow. `len` is the text length, used to locate
@@ -38,6 +41,7 @@ pub fn parse(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnos
         end: Span::new(source, len, len),
         diags,
         depth: 0,
+        too_deep: false,
     };
     let mut entries = Vec::new();
     while p.pos < p.tokens.len() && p.diags.len() < MAX_ERRORS {
@@ -65,6 +69,7 @@ pub fn parse_value(tokens: &[Token], source: SourceId, len: usize, diags: &mut D
         end: Span::new(source, len, len),
         diags,
         depth: 0,
+        too_deep: false,
     };
     let v = p.value()?;
     if let Some(t) = p.tokens.get(p.pos) {
@@ -133,6 +138,7 @@ impl Parser<'_> {
                     .with_hint("blocks, vectors and lists may nest at most this deep"),
             );
             self.skip_group();
+            self.too_deep = true;
             return None;
         }
         self.depth += 1;
@@ -183,10 +189,12 @@ impl Parser<'_> {
         loop {
             match self.peek() {
                 None => {
-                    self.error(
-                        Diagnostic::error(open, "unclosed `{`: the file ends before its `}`")
-                            .with_hint("add the missing `}`"),
-                    );
+                    if !self.too_deep {
+                        self.error(
+                            Diagnostic::error(open, "unclosed `{`: the file ends before its `}`")
+                                .with_hint("add the missing `}`"),
+                        );
+                    }
                     return Some(Block {
                         entries,
                         span: open.to(self.end),
@@ -304,6 +312,9 @@ impl Parser<'_> {
                 return Some(items);
             }
             if self.peek().is_none() {
+                if self.too_deep {
+                    return None;
+                }
                 self.error(
                     Diagnostic::error(
                         open,
