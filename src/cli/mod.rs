@@ -182,7 +182,8 @@ struct RunArgs {
     /// Print cost figures (timings per step, rates, memory) as `key value` lines.
     #[arg(long)]
     stats: bool,
-    /// Replace snapshots and checkpoints that a different run left behind.
+    /// Replace snapshots and checkpoints that a different run left behind,
+    /// and run a scene whose memory estimate exceeds the machine's.
     #[arg(long)]
     force: bool,
 }
@@ -234,6 +235,18 @@ fn load(args: &WorkflowArgs) -> Result<workflow::Workflow, Error> {
     Ok(workflow::load_file(&args.file, &args.set)?)
 }
 
+/// `load` for a run: the memory estimate is checked against this machine's
+/// memory times the ranks launched (each may have a machine of its own),
+/// unless `--force`.
+fn load_for_run(args: &WorkflowArgs, force: bool) -> Result<workflow::Workflow, Error> {
+    let (ranks, _) = crate::parallel::launcher::launched_ranks(|k| std::env::var(k).ok());
+    let options = workflow::LoadOptions {
+        allow_oversize: force,
+        memory: crate::config::memory::machine().map(|m| m.saturating_mul(ranks.max(1))),
+    };
+    Ok(workflow::load_file_with(&args.file, &args.set, &options)?)
+}
+
 fn dispatch(command: Command) -> u8 {
     match command {
         Command::Check { workflow, resolved } => finish(load(&workflow).map(|w| {
@@ -243,7 +256,7 @@ fn dispatch(command: Command) -> u8 {
                 summary::summary(&w.config)
             }
         })),
-        Command::Run { workflow, run } => match load(&workflow) {
+        Command::Run { workflow, run } => match load_for_run(&workflow, run.force) {
             Ok(w) => execute(&run, |options| crate::run::run(&w, options)),
             Err(e) => finish(Err(e)),
         },
