@@ -609,25 +609,27 @@ fn failure_row(case: &str, s: &str, outcome: &str) {
 }
 
 /// One particle has no neighbours, and two particles a spacing apart too
-/// few: h grows without bound, and the run stops at once with exit 3
-/// naming the quantity and the particle.
+/// few: h would grow without bound, so validation refuses the scene
+/// (exit 1) at the lattice spacing before anything runs.
 #[test]
-fn one_or_two_particles_stop_with_a_clear_error() {
+fn one_or_two_particles_are_refused_with_a_clear_error() {
     for (case, file) in [
         ("a single particle", "tests/data/workflows/one_particle.ej"),
         ("two particles", "tests/data/workflows/two_particles.ej"),
     ] {
         for s in SCHEMES {
             let (code, report) = run_failing(file, &[&scheme(s)]);
-            assert_eq!(code, Some(3), "{report}");
+            // Refused before anything runs, at the lattice spacing.
+            assert_eq!(code, Some(1), "{report}");
+            assert!(report.contains(&format!("{file}:4:")), "{report}");
             assert!(
-                report.contains("h: the smoothing length keeps growing") && report.contains("particle index 0"),
+                report.contains("the scene holds") && report.contains("its smoothing lengths need"),
                 "{report}"
             );
             failure_row(
                 case,
                 s,
-                "exit 3 at set-up: \"h: the smoothing length keeps growing (h runaway)\", particle named",
+                "refused by validation (exit 1) at the body's `spacing`: \"the scene holds N particles, fewer than its smoothing lengths need\"",
             );
         }
     }
@@ -650,7 +652,7 @@ fn a_body_that_would_only_duplicate_another_is_refused() {
     )
     .expect("write");
     let (code, report) = run_failing(file.to_str().expect("utf-8"), &[]);
-    assert!(matches!(code, Some(1) | Some(3)), "{code:?}: {report}");
+    assert_eq!(code, Some(1), "{report}");
     assert!(report.contains("body `b` has no particles"), "{report}");
     failure_row(
         "coincident particles (a body over another)",

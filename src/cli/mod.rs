@@ -114,31 +114,16 @@ enum Command {
     Campaign {
         /// The campaign file (`campaign "NAME" { workflow ... sweep ... }`).
         file: PathBuf,
-        /// Members run at once.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Threads per member (default: the cores shared among the jobs).
-        #[arg(long)]
-        threads: Option<usize>,
         /// The campaign's directory (default: runs/<campaign name>/).
         #[arg(long, short)]
         output: Option<PathBuf>,
-        /// Run only the sweeps' `quick` levels.
-        #[arg(long)]
-        quick: bool,
-        /// Keep members finished by another code revision or resolved
-        /// configuration (marked `stale` in campaign.csv) instead of
-        /// running them again.
-        #[arg(long)]
-        reuse_stale: bool,
+        #[command(flatten)]
+        matrix: Matrix,
     },
     /// Run the accuracy campaigns of a study plan (default:
     /// workflows/study/) and write the speed-against-accuracy report:
     /// speed-accuracy.md, error-against-cost plots and a CSV.
     Study {
-        /// Run the campaigns' `quick` levels only (a few minutes on 2 cores).
-        #[arg(long)]
-        quick: bool,
         /// The directory of campaign files.
         #[arg(long, default_value = "workflows/study")]
         plan: PathBuf,
@@ -148,18 +133,29 @@ enum Command {
         /// Where the report goes.
         #[arg(long, default_value = "docs/results")]
         report: PathBuf,
-        /// Runs at once.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Threads per run (default: the cores shared among the jobs).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Keep runs finished by another code revision or resolved
-        /// configuration (marked stale in the report) instead of running
-        /// them again.
-        #[arg(long)]
-        reuse_stale: bool,
+        #[command(flatten)]
+        matrix: Matrix,
     },
+}
+
+/// The options shared by `campaign` and `study`.
+#[derive(Args, Debug)]
+struct Matrix {
+    /// Runs (members) at once.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Threads per run (default: the cores shared among the jobs).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run only the sweeps' `quick` levels (the study's take about 30 s on
+    /// 2 cores).
+    #[arg(long)]
+    quick: bool,
+    /// Keep runs finished by another code revision or resolved
+    /// configuration, marked stale in campaign.csv and the study's report,
+    /// instead of running them again.
+    #[arg(long)]
+    reuse_stale: bool,
 }
 
 #[derive(Args, Debug)]
@@ -269,51 +265,14 @@ fn dispatch(command: Command) -> u8 {
             out: path,
             width,
         } => finish(render(&snapshots, color, &path, width)),
-        Command::Campaign {
-            file,
-            jobs,
-            threads,
-            output,
-            quick,
-            reuse_stale,
-        } => finish(campaign(
-            &file,
-            Matrix {
-                jobs,
-                threads,
-                quick,
-                reuse_stale,
-            },
-            output,
-        )),
+        Command::Campaign { file, output, matrix } => finish(campaign(&file, matrix, output)),
         Command::Study {
-            quick,
             plan,
             output,
             report,
-            jobs,
-            threads,
-            reuse_stale,
-        } => finish(study(
-            plan,
-            Matrix {
-                jobs,
-                threads,
-                quick,
-                reuse_stale,
-            },
-            output,
-            report,
-        )),
+            matrix,
+        } => finish(study(plan, matrix, output, report)),
     }
-}
-
-/// The options shared by `campaign` and `study`.
-struct Matrix {
-    jobs: usize,
-    threads: Option<usize>,
-    quick: bool,
-    reuse_stale: bool,
 }
 
 impl Matrix {
