@@ -361,35 +361,37 @@ fn execute(
     args: &RunArgs,
     go: impl FnOnce(&crate::run::RunOptions) -> Result<crate::run::RunSummary, crate::run::RunError>,
 ) -> u8 {
-    let started = start_run(args).map(|options| {
-        let outcome = go(&options).map_err(Error::from);
-        (options.comm.clone(), outcome)
-    });
-    let (comm, outcome) = match started {
+    // The job (with MPI, its environment) lives until the exit code is
+    // agreed: dropping it finalises MPI.
+    let (_job, options) = match start_run(args) {
         Ok(started) => started,
         Err(e) => return finish(Err(e)),
     };
+    let outcome = go(&options).map_err(Error::from);
     // Every rank has the same outcome; the first rank reports it.
-    let code = if comm.is_root() {
+    let code = if options.comm.is_root() {
         report_run(args, outcome)
     } else {
         exit::SUCCESS
     };
     // The job's status is the first rank's, on every rank.
-    comm.broadcast_text(0, &code.to_string())
+    options
+        .comm
+        .broadcast_text(0, &code.to_string())
         .parse()
         .unwrap_or(exit::FAILED)
 }
 
-/// The options of a run: the MPI job joined, the signal handlers installed.
-fn start_run(args: &RunArgs) -> Result<crate::run::RunOptions, Error> {
+/// The MPI job joined, the signal handlers installed, and the options of
+/// the run.
+fn start_run(args: &RunArgs) -> Result<(crate::parallel::launcher::Job, crate::run::RunOptions), Error> {
     if args.threads == Some(0) {
         return Err(Error::Usage("--threads must be at least 1".into()));
     }
-    let job = crate::parallel::launcher::join(|k| std::env::var(k).ok()).map_err(|e| Error::Usage(e.to_string()))?;
+    let job = crate::parallel::launcher::join(|k| std::env::var(k).ok()).map_err(Error::Usage)?;
     let interrupt = crate::run::stop::Interrupt::install()
         .map_err(|e| Error::Failed(format!("cannot install signal handlers: {e}")))?;
-    Ok(crate::run::RunOptions {
+    let options = crate::run::RunOptions {
         output: args.output.clone(),
         checkpoint_dir: args.checkpoint_dir.clone(),
         threads: args.threads,
@@ -397,7 +399,8 @@ fn start_run(args: &RunArgs) -> Result<crate::run::RunOptions, Error> {
         max_walltime: args.max_walltime,
         interrupt: Some(interrupt),
         comm: job.comm.clone(),
-    })
+    };
+    Ok((job, options))
 }
 
 /// Prints what a run or resume did and maps it to an exit code.
