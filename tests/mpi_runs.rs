@@ -378,7 +378,7 @@ fn open_boundaries_and_mirror_planes_are_bitwise_on_2_and_3_ranks() {
 fn error_line(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr)
         .lines()
-        .rfind(|l| l.starts_with("error:"))
+        .rfind(|l| l.starts_with("error:") || l.contains(": error: "))
         .unwrap_or_default()
         .to_string()
 }
@@ -417,13 +417,18 @@ fn a_failure_on_one_rank_is_reported_as_in_one_process() {
 fn an_initial_condition_error_on_another_rank_is_reported_as_in_one_process() {
     // Each rank builds only its share of the particles. The pressure turns
     // negative above y = 0.5: the first bad site in id order lies in the
-    // second rank's share, and the first rank must report it, as the
-    // mistake in the input it is (exit 1).
+    // second rank's share. Validation evaluates every site before anything
+    // runs, so the job refuses it as the mistake in the input it is
+    // (exit 1), at the override, reported once by the first rank.
     fails_alike_on_3_ranks(
         "tests/data/workflows/cold_flow_2d.ej",
         &["body.gas.pressure=\"1 - 2*y\""],
         1,
-        &["the initial conditions cannot be built", "[0.015625, 0.515625]"],
+        &[
+            "--set body.gas.pressure=",
+            "body `gas` at [0.015625, 0.515625]",
+            "pressure -3.125e-2 Pa",
+        ],
     );
 }
 

@@ -254,6 +254,9 @@ fn dispatch(command: Command) -> u8 {
         })),
         Command::Run { workflow, run } => match load_for_run(&workflow, run.force) {
             Ok(w) => execute(&run, |options| crate::run::run(&w, options)),
+            // Every rank of a job validates the same workflow: the first
+            // one reports.
+            Err(e) if crate::parallel::launcher::launched_rank(|k| std::env::var(k).ok()) > 0 => e.exit_code(),
             Err(e) => finish(Err(e)),
         },
         Command::Resume { target, set, run } => execute(&run, |options| crate::run::resume(&target, &set, options)),
