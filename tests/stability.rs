@@ -396,15 +396,18 @@ fn aluminium_hugoniot_from_half_to_fifty_km_per_s() {
 /// Tillotson cut (0.8 ρ0), so the strengthless block breaks up: the run
 /// must complete without NaN or negative density, conserve momentum, and
 /// report the energies it raises to 0 where the discrete energy equation
-/// dips below zero near u = 0. SSPH's fragments clump into rings (the
-/// tensile instability); DISPH's spread more evenly.
+/// dips below zero near u = 0, and the energy they add. SSPH's fragments
+/// clump into rings (the tensile instability); DISPH's spread more evenly.
+/// SSPH's summed density measured an error of 0.258 with 23 704 raised
+/// energies before its initial state was calibrated and the default
+/// tension became `zero`.
 #[test]
 fn aluminium_block_released_from_compression() {
     let al = common::aluminium();
     let u = ejecta::eos::isentrope_energy(&al, 2700.0, 0.0, 3000.0, 400).expect("the isentrope");
     let energy = format!("body.block.internal_energy={u} J/kg");
     // Measured energy errors and energies raised to 0, SSPH then DISPH.
-    for (s, (error, clamps)) in SCHEMES.into_iter().zip([(0.258, 23704.0), (0.127, 28120.0)]) {
+    for (s, (error, clamps)) in SCHEMES.into_iter().zip([(4.91e-4, 0.0), (0.127, 28120.0)]) {
         let (_t, dir, stats) = run_stats("tests/data/workflows/released_al_2d.ej", &[&scheme(s), &energy]);
         let (first, last) = (snapshot(&dir, 0), snapshot(&dir, 4));
         let rms = |snap: &ejecta::io::Snapshot| {
@@ -416,12 +419,16 @@ fn aluminium_block_released_from_compression() {
         let px: f64 = (0..m.len()).map(|i| m[i] * v[3 * i]).sum();
         let scale: f64 = (0..m.len()).map(|i| m[i] * v[3 * i].abs()).sum();
         println!(
-            "released Al {s}: u0 {u:.4e} J/kg, rms radius x{growth:.2}, energy error {:+.2e} with {} clamps, momentum {px:e} of {scale:e}",
-            stats["energy_error"], stats["energy_clamps"]
+            "released Al {s}: u0 {u:.4e} J/kg, rms radius x{growth:.2}, energy error {:+.2e} with {} clamps injecting {:.2e}, momentum {px:e} of {scale:e}",
+            stats["energy_error"], stats["energy_clamps"], stats["energy_injected_relative"]
         );
         assert!(growth > 1.1, "{s}: the block did not expand: x{growth}");
         assert!(px.abs() < 1e-10 * scale, "{s}: momentum {px} of {scale}");
         clamps_bounded(&stats, s, clamps);
+        // The energy the clamps add is booked: it accounts for the error up
+        // to the integration's own (measured 4.9e-4 and 1.0e-3).
+        let unbooked = stats["energy_error"] - stats["energy_injected_relative"];
+        assert!(unbooked.abs() < 2.5e-3, "{s}: {unbooked} of the energy is not booked");
         // A fraction of the small stored compression energy, all of it from
         // raised energies: within 1.5x of the measured error, either sign.
         assert!(

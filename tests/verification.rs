@@ -261,34 +261,49 @@ fn hugoniot_al_1d_plateau_and_shock_speed() {
     }
 }
 
-/// An aluminium slab at rest with free surfaces, with every scheme: DISPH
-/// moves only by its pressure floor, SSPH with the continuity density stays
-/// exactly at rest, and SSPH with summed density, which underestimates the
-/// density at the free surface and pulls it inward (a known SSPH defect),
-/// moves at a bounded fraction of the sound speed.
+/// Largest speeds allowed in the slab at rest, in c0, for DISPH, SSPH with
+/// the continuity density and SSPH with summed density: 2x the measured
+/// 7.5e-7, 0 and 0 (2D); 7.5e-7, 0 and 1.1e-6 ((r, z)); 8.8e-7, 0 and 0
+/// (3D). Summed density measured 1.9e-2 c0 in 2D before its calibration.
+/// Zero is exact: where every pressure is 0 no force acts.
+const BOUNDS_2D: [f64; 3] = [1.5e-6, 0.0, 0.0];
+const BOUNDS_RZ: [f64; 3] = [1.5e-6, 0.0, 2.2e-6];
+const BOUNDS_3D: [f64; 3] = [1.8e-6, 0.0, 0.0];
+
+/// An aluminium slab at rest with free surfaces, with every scheme in
+/// every geometry: summed density starts calibrated to the given state
+/// (docs/references.md §15) and a strengthless material holds no tension,
+/// so nothing may move by more than 1e-3 c0 (the acceptance bound).
 #[test]
-fn slab_at_rest_stays_at_rest_and_summed_density_pulls_its_surface_a_bounded_amount() {
+fn slab_at_rest_stays_at_rest_with_every_scheme_in_every_geometry() {
     let c0 = (75.2e9f64 / 2700.0).sqrt();
-    // The largest speed allowed, in c0: 3x the measured 7.5e-7 (DISPH) and
-    // 1.85e-2 (summed density); the continuity density measured 0 exactly.
-    let cases: [(&str, &[&str], f64); 3] = [
-        ("disph", &["simulation.scheme=disph"], 2.2e-6),
+    let schemes: [(&str, &[&str]); 3] = [
+        ("disph", &["simulation.scheme=disph"]),
         (
             "ssph, continuity density",
             &["simulation.scheme=ssph", "simulation.scheme.density=continuity"],
-            0.0,
         ),
-        ("ssph, summed density", &["simulation.scheme=ssph"], 5.5e-2),
+        ("ssph, summed density", &["simulation.scheme=ssph"]),
     ];
-    for (name, sets, bound) in cases {
-        let (_t, dir) = run("workflows/verification/slab_rest_2d.ej", sets, &[]);
-        let snap = snapshot(&dir, 2);
-        let vmax = f64s(&snap, "Velocities")
-            .chunks(3)
-            .map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt())
-            .fold(0.0, f64::max);
-        println!("slab_rest_2d {name}: max speed {vmax:.3e} m/s = {:.2e} c0", vmax / c0);
-        assert!(vmax <= bound * c0, "{name}: {vmax} m/s");
+    // Per geometry: the bound for each scheme above, in c0.
+    let geometries: [(&str, usize, [f64; 3]); 3] = [
+        ("2d", 2, BOUNDS_2D),
+        ("rz", 2, BOUNDS_RZ),
+        ("3d", 3, BOUNDS_3D),
+    ];
+    for (geometry, dim, bounds) in geometries {
+        let workflow = format!("workflows/verification/slab_rest_{geometry}.ej");
+        for ((name, sets), bound) in schemes.iter().zip(bounds) {
+            let (_t, dir) = run(&workflow, sets, &[]);
+            let snap = snapshot(&dir, 2);
+            let vmax = f64s(&snap, "Velocities")
+                .chunks(3)
+                .map(|v| v[..dim].iter().map(|c| c * c).sum::<f64>().sqrt())
+                .fold(0.0, f64::max);
+            println!("slab_rest_{geometry} {name}: max speed {vmax:.3e} m/s = {:.2e} c0", vmax / c0);
+            assert!(vmax <= bound * c0, "{geometry} {name}: {vmax} m/s");
+            assert!(bound <= 1e-3);
+        }
     }
 }
 

@@ -241,6 +241,9 @@ pub struct Frame {
     pub crater_radius: f64,
     /// Contact between projectile and target, see [`Contact`].
     pub contact: Contact,
+    /// Energy floors and clamps added up to this snapshot (J, as `kinetic`),
+    /// where the snapshot records it.
+    pub injected: Option<f64>,
 }
 
 /// How projectile and target meet: for each projectile particle the
@@ -344,6 +347,7 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
         crater_depth: if top.is_finite() { (-top).max(0.0) } else { 0.0 },
         crater_radius: if radius.is_finite() { radius } else { 0.0 },
         contact: contact(scene, x, m, body),
+        injected: s.header.energy_injected.map(|e| whole * e),
     })
 }
 

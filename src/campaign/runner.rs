@@ -335,7 +335,7 @@ pub fn summary(dir: &Path) -> Option<Vec<(String, String)>> {
 
 /// The cost figures of `--stats` that head the table's columns; accuracy
 /// figures follow.
-const FIGURES: [&str; 11] = [
+const FIGURES: [&str; 12] = [
     "wall_seconds",
     "cpu_seconds",
     "particles",
@@ -345,6 +345,7 @@ const FIGURES: [&str; 11] = [
     "peak_memory_bytes",
     "energy_error",
     "energy_clamps",
+    "energy_injected_relative",
     "h_max_clamps",
     "min_time_step",
 ];

@@ -57,12 +57,12 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
 
     let mut csv = String::from(
         "time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m,\
-         contact_gap_spacings,contact_particles,mixed_mass_fraction\n",
+         contact_gap_spacings,contact_particles,mixed_mass_fraction,injected_J\n",
     );
     for f in &frames {
         let _ = writeln!(
             csv,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4}",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4},{:e}",
             f.time,
             f.kinetic,
             f.internal,
@@ -72,7 +72,8 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
             f.crater_radius,
             f.contact.gap,
             f.contact.interface,
-            f.contact.mixed_mass_fraction
+            f.contact.mixed_mass_fraction,
+            f.injected.unwrap_or(f64::NAN)
         );
     }
     write(&dir.join("impact_frames.csv"), &csv)?;
@@ -236,6 +237,15 @@ fn markdown(
         "| total energy, start → end | {e0:.6e} → {e1:.6e} J (error {:.2e}) |",
         (e1 - e0) / e0.abs().max(f64::MIN_POSITIVE)
     );
+    let kinetic0 = frames.first().map_or(f64::NAN, |f| f.kinetic);
+    let _ = match last.injected {
+        Some(e) => writeln!(
+            t,
+            "| energy injected by floors, to the end | {e:.4e} J ({:.2e} of the initial kinetic energy) |",
+            e / kinetic0
+        ),
+        None => writeln!(t, "| energy injected by floors, to the end | not recorded |"),
+    };
     let _ = writeln!(
         t,
         "\n![peak pressure](impact_peak_pressure.png)\n\n![crater](impact_crater.png)\n\n\

@@ -31,8 +31,7 @@ pub fn first_step(c: &Config) -> Option<f64> {
             Thermal::Pressure(p) => eos.internal_energy(rho, p.at(&x)).ok()?,
         };
         let v = b.velocity.iter().map(|p| p.at(&x).powi(2)).sum::<f64>().sqrt();
-        let site = b.lattice.spacing.iter().product::<f64>() * b.lattice.kind.site_volume_factor(d);
-        let h = c.kernel.eta(d) * site.powf(1.0 / d as f64);
+        let h = b.lattice.initial_h(&c.kernel, d);
         let dt = c.run.cfl * h / (eos.sound_speed(rho, u) + v);
         (dt.is_finite() && dt > 0.0).then_some(dt)
     });
@@ -47,8 +46,7 @@ pub fn steps(c: &Config) -> Option<f64> {
 
 /// Expected number of lattice sites of `body`, clipped to the domain's bounds.
 pub fn particles(body: &Body, domain: &Domain, dim: usize) -> f64 {
-    let site: f64 = body.lattice.spacing.iter().product::<f64>() * body.lattice.kind.site_volume_factor(dim);
-    region_volume(&body.region, domain, dim) / site
+    region_volume(&body.region, domain, dim) / body.lattice.site_volume(dim)
 }
 
 fn ball_volume(r: f64, dim: usize) -> f64 {

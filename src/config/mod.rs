@@ -284,6 +284,18 @@ pub struct Lattice {
     pub spacing: Vec<f64>,
 }
 
+impl Lattice {
+    /// Volume per site (m^D).
+    pub fn site_volume(&self, dim: usize) -> f64 {
+        self.spacing.iter().product::<f64>() * self.kind.site_volume_factor(dim)
+    }
+
+    /// The smoothing length set-up gives this lattice's particles.
+    pub fn initial_h(&self, kernel: &KernelConfig, dim: usize) -> f64 {
+        kernel.eta(dim) * self.site_volume(dim).powf(1.0 / dim as f64)
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LatticeKind {

@@ -29,6 +29,24 @@ pub enum Tension {
     /// P = max(P, `p_min`) in every branch (e.g. iSALE's tensile limit, −2.44 GPa for Al;
     /// FDPS_SPH uses +10 MPa). The sound speed is that of the unclamped branch.
     Floor { p_min: f64 },
+    /// No tension at all: P = max(P, 0) in every branch, and P = 0 in the cold
+    /// expanded states of [`Tension::Cut`] (ρ/ρ0 < `eta_cut`, u < E_cv). A
+    /// strengthless fluid cannot hold tension: a cut alone leaves negative
+    /// `P_c` between η_cut and 1, which pulls free surfaces and drives u
+    /// below 0; a floor alone leaves water's cold `P_c` positive below
+    /// η = 1 − A/B = 0.835 (B > A), which pushes expanded water apart.
+    Zero { eta_cut: f64 },
+}
+
+impl Tension {
+    /// The lowest pressure this treatment lets through, if any.
+    fn p_min(&self) -> Option<f64> {
+        match *self {
+            Tension::Floor { p_min } => Some(p_min),
+            Tension::Zero { .. } => Some(0.0),
+            _ => None,
+        }
+    }
 }
 
 /// Tillotson parameters, SI units; `alpha`, `beta` in the Melosh (1989) convention
@@ -99,7 +117,7 @@ impl Tillotson {
     #[inline]
     fn is_cut(&self, rho: f64, u: f64) -> bool {
         match self.tension {
-            Tension::Cut { eta_cut } => rho < eta_cut * self.rho0 && u < self.e_cv,
+            Tension::Cut { eta_cut } | Tension::Zero { eta_cut } => rho < eta_cut * self.rho0 && u < self.e_cv,
             _ => false,
         }
     }
@@ -196,8 +214,8 @@ impl Tillotson {
             return (0.0, 0.0);
         }
         let s = self.branch_state(rho, u, true);
-        match self.tension {
-            Tension::Floor { p_min } if s.p < p_min => (p_min, 0.0),
+        match self.tension.p_min() {
+            Some(p_min) if s.p < p_min => (p_min, 0.0),
             _ => (s.p, s.dp_du),
         }
     }
@@ -220,10 +238,7 @@ impl EquationOfState for Tillotson {
             return 0.0;
         }
         let p = self.branch_state(rho, u, false).p;
-        match self.tension {
-            Tension::Floor { p_min } => p.max(p_min),
-            _ => p,
-        }
+        self.tension.p_min().map_or(p, |p_min| p.max(p_min))
     }
 
     #[inline]
@@ -239,10 +254,7 @@ impl EquationOfState for Tillotson {
         }
         let s = self.branch_state(rho, u, true);
         let c = floored_sqrt(s.c2(rho), self.cs_min);
-        let p = match self.tension {
-            Tension::Floor { p_min } => s.p.max(p_min),
-            _ => s.p,
-        };
+        let p = self.tension.p_min().map_or(s.p, |p_min| s.p.max(p_min));
         (p, c)
     }
 
@@ -541,6 +553,55 @@ mod tests {
         };
         assert_eq!(hosono.pressure(2700.0, 0.0), 1.0e7);
         assert_eq!(hosono.pressure(3000.0, 0.0), allow.pressure(3000.0, 0.0));
+    }
+
+    #[test]
+    fn tillotson_zero_keeps_every_pressure_non_negative() {
+        let allow = aluminium();
+        let zero = Tillotson {
+            tension: Tension::Zero { eta_cut: 0.8 },
+            ..aluminium()
+        };
+        let cut = Tillotson {
+            tension: Tension::Cut { eta_cut: 0.8 },
+            ..aluminium()
+        };
+        let (mut lifted, mut kept) = (0, 0);
+        for i in 0..=24 {
+            let rho = 2700.0 * (0.3 + 0.05 * i as f64);
+            for j in 0..=30 {
+                let u = 1.0e6 * j as f64;
+                let p = zero.pressure(rho, u);
+                assert_eq!(p, cut.pressure(rho, u).max(0.0), "rho {rho} u {u}");
+                assert_eq!(zero.pressure_and_sound_speed(rho, u).0, p);
+                if cut.pressure(rho, u) < 0.0 {
+                    lifted += 1;
+                } else {
+                    kept += 1;
+                }
+            }
+        }
+        assert!(lifted > 10 && kept > 10, "{lifted} {kept}");
+        // η = 0.95, u = 0: the cut keeps −3.5975e9 Pa, zero lifts it to 0, and
+        // the cold state at that pressure is u = 0.
+        assert!(cut.pressure(0.95 * 2700.0, 0.0) < -3e9);
+        assert_eq!(zero.pressure(0.95 * 2700.0, 0.0), 0.0);
+        assert_eq!(zero.internal_energy(0.95 * 2700.0, 0.0), Ok(0.0));
+        // Water: P_c(0.9 ρ0, 0) = Aμ + Bμ² < 0 survives the cut, not zero;
+        // below η = 1 − A/B = 0.835 cold P_c turns positive (B > A), which
+        // only the cut removes.
+        let w = Tillotson {
+            tension: Tension::Zero { eta_cut: 0.8 },
+            ..water()
+        };
+        let w_cut = Tillotson {
+            tension: Tension::Cut { eta_cut: 0.8 },
+            ..water()
+        };
+        assert!(w_cut.pressure(0.9 * 998.0, 0.0) < -5e7);
+        assert_eq!(w.pressure(0.9 * 998.0, 0.0), 0.0);
+        assert!(water().pressure(0.6 * 998.0, 0.0) > 1e9);
+        assert_eq!(w.pressure(0.6 * 998.0, 0.0), 0.0);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! body does not fill space an earlier one occupies. On several ranks each
 //! builds only its share of the particles, in id order.
 
+pub mod calibration;
 pub mod lattice;
 
 use crate::config::{Body, Config, Deposit, Geometry, Region, Thermal};
@@ -247,8 +248,8 @@ fn fill<const D: usize>(config: &Config, keep: &std::ops::Range<usize>, s: &mut 
     let mut next_id = 0;
     for (b, body) in config.bodies.iter().enumerate() {
         let eos = &config.materials[body.material].eos;
-        let site = body.lattice.spacing.iter().product::<f64>() * body.lattice.kind.site_volume_factor(D);
-        let h = config.kernel.eta(D) * site.powf(1.0 / D as f64);
+        let site = body.lattice.site_volume(D);
+        let h = body.lattice.initial_h(&config.kernel, D);
         let before = next_id;
         let mut error = None;
         each_site::<D>(config, b, |x| {

@@ -85,6 +85,11 @@ impl Checkpoint {
             .ok_or_else(|| format!("the header has no {key}"))
     }
 
+    /// Whether the header holds `key`.
+    pub fn has(&self, key: &str) -> bool {
+        self.header.iter().any(|(k, _)| k == key)
+    }
+
     pub fn f64(&self, key: &str) -> Result<f64, String> {
         match self.value(key)? {
             Value::F64(x) => Ok(*x),

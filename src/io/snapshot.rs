@@ -107,6 +107,10 @@ pub struct SnapshotHeader {
     /// Scheme name (`Scheme::name()`).
     pub scheme: String,
     pub num_part: u64,
+    /// Energy added to the run so far by floors and clamps (J), where known
+    /// (attribute `EnergyInjected`; absent from files written before it was
+    /// booked).
+    pub energy_injected: Option<f64>,
 }
 
 /// What produced the snapshot, stored alongside the data.
@@ -330,6 +334,9 @@ fn write_header(h: &Group, header: &SnapshotHeader) -> hdf5::Result<()> {
     }
     attr_scalar(h, "Flag_DoublePrecision", 1i32)?;
     attr_str(h, "Scheme", &header.scheme)?;
+    if let Some(e) = header.energy_injected {
+        attr_scalar(h, "EnergyInjected", e)?;
+    }
     attr_str(h, "Code", "ejecta")?;
     attr_str(h, "CodeVersion", env!("CARGO_PKG_VERSION"))
 }
@@ -372,7 +379,7 @@ fn eos_parameters(eos: &Eos) -> Vec<(&'static str, f64)> {
             ];
             match t.tension {
                 Tension::Allow => {}
-                Tension::Cut { eta_cut } => p.push(("eta_cut", eta_cut)),
+                Tension::Cut { eta_cut } | Tension::Zero { eta_cut } => p.push(("eta_cut", eta_cut)),
                 Tension::Floor { p_min } => p.push(("p_min", p_min)),
             }
             p
@@ -386,6 +393,7 @@ fn tension_name(t: &Tension) -> &'static str {
     match t {
         Tension::Allow => "allow",
         Tension::Cut { .. } => "cut",
+        Tension::Zero { .. } => "zero",
         Tension::Floor { .. } => "floor",
     }
 }
@@ -479,6 +487,11 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
         num_part: *num_part
             .first()
             .ok_or_else(|| invalid("Header/NumPart_ThisFile is empty".into()))?,
+        energy_injected: if h.attr_names()?.iter().any(|n| n == "EnergyInjected") {
+            Some(h.attr("EnergyInjected")?.read_scalar()?)
+        } else {
+            None
+        },
     };
     let one = Comm::serial();
     let (fields, sums): (Vec<OwnedField>, Vec<RowsSum>) =

@@ -87,6 +87,7 @@ impl Sample {
                 box_size,
                 scheme: "disph".into(),
                 num_part: n as u64,
+                energy_injected: Some(1.25e3),
             },
             coords,
             vel,
@@ -303,6 +304,7 @@ fn xdmf_sidecar_references_every_dataset() {
     let other = dir.path().join("nocoords.h5");
     let header = SnapshotHeader {
         num_part: 12,
+        energy_injected: None,
         ..sample.header.clone()
     };
     let prov = Provenance {

@@ -181,6 +181,7 @@ impl Store {
             ("MovedSinceSort", Value::F64(engine.moved_since_sort)),
             ("ClampedEnergies", Value::U64(sim.clamps.energy)),
             ("LowestClampedEnergy", Value::F64(sim.clamps.lowest_energy)),
+            ("InjectedEnergy", Value::F64(sim.clamps.energy_injected)),
             ("ClampedSmoothingLengths", Value::U64(sim.clamps.h_max)),
             ("Dimension", Value::U64(D as u64)),
             ("Scheme", Value::Str(S::NAME.to_string())),
@@ -416,8 +417,17 @@ pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, Engin
         energy_initial: c.f64("EnergyInitial")?,
         last_dt: c.f64("Dt")?,
     };
+    let energy = c.u64("ClampedEnergies")?;
     let clamps = Clamps {
-        energy: c.u64("ClampedEnergies")?,
+        energy,
+        // Files written before it was booked: unknown if any energy was raised.
+        energy_injected: if c.has("InjectedEnergy") {
+            c.f64("InjectedEnergy")?
+        } else if energy == 0 {
+            0.0
+        } else {
+            f64::NAN
+        },
         lowest_energy: c.f64("LowestClampedEnergy")?,
         // A diagnostic counter; files written before it existed resume from 0.
         h_max: c.u64("ClampedSmoothingLengths").unwrap_or(0),

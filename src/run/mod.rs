@@ -70,6 +70,9 @@ pub struct RunSummary {
     /// Peak resident memory of the process, where the OS reports it.
     pub peak_memory_bytes: Option<u64>,
     pub energy_error: f64,
+    /// `clamps.energy_injected` relative to the energy the error is measured
+    /// against.
+    pub energy_injected_relative: f64,
     /// The shortest stable time step of this process's steps.
     pub min_time_step: f64,
     /// The first rank's timings; `words_sent` summed over ranks.
@@ -336,6 +339,50 @@ fn collectively<T>(comm: &crate::parallel::comm::Comm, outcome: Result<T, RunErr
     }
 }
 
+/// The initial state, built, calibrated where the scheme sums density
+/// (`ic::calibration`) and evaluated.
+fn start<const D: usize, K: Kernel<D>, S: Scheme>(
+    c: &Config,
+    comm: &crate::parallel::comm::Comm,
+    space: Space<D>,
+    scheme: S,
+    eos: Vec<Eos>,
+    settings: Settings<D>,
+) -> Result<Simulation<D, K, S>, RunError> {
+    // Initial conditions fail on mistakes in the workflow (a body that
+    // holds no particle), so that is what the user is told.
+    let generated = ic::generate_share::<D>(c, comm).map_err(|m| {
+        RunError::Invalid(format!(
+            "error: workflow `{}`: the initial conditions cannot be built: {m}\n",
+            c.name
+        ))
+    });
+    let (mut state, total) = collectively(comm, generated)?;
+    tracing::info!(
+        "{}: {} particles, {}D, {} with {}",
+        c.name,
+        total,
+        D,
+        S::NAME,
+        c.kernel.kind.name()
+    );
+    let h_max = comm.max_f64(state.h.iter().copied().fold(0.0, f64::max));
+    c.check_support_fits(h_max, K::GAMMA)
+        .map_err(|e| RunError::Invalid(format!("error: workflow `{}`: {e}\n", c.name)))?;
+    let calibrate = !scheme.evolves_density() && ic::calibration::applies(c);
+    if calibrate {
+        ic::calibration::scale_masses::<D, K>(c, &mut state);
+    }
+    let initial = |f: Failure| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f)));
+    let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone()).map_err(initial)?;
+    if calibrate {
+        let given = ic::calibration::given_state(c, &sim.state, &sim.eos);
+        let rounds = sim.equilibrate(&given).map_err(initial)?;
+        tracing::info!("summed density calibrated to the given state in {rounds} rounds");
+    }
+    Ok(sim)
+}
+
 fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     workflow: &Workflow,
     options: &RunOptions,
@@ -371,28 +418,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     };
     let (mut sim, mut schedule) = match &plan.resume {
         None => {
-            // Initial conditions fail on mistakes in the workflow (a body that
-            // holds no particle), so that is what the user is told.
-            let generated = ic::generate_share::<D>(c, comm).map_err(|m| {
-                RunError::Invalid(format!(
-                    "error: workflow `{}`: the initial conditions cannot be built: {m}\n",
-                    c.name
-                ))
-            });
-            let (state, total) = collectively(comm, generated)?;
-            tracing::info!(
-                "{}: {} particles, {}D, {} with {}",
-                c.name,
-                total,
-                D,
-                S::NAME,
-                c.kernel.kind.name()
-            );
-            let h_max = comm.max_f64(state.h.iter().copied().fold(0.0, f64::max));
-            c.check_support_fits(h_max, K::GAMMA)
-                .map_err(|e| RunError::Invalid(format!("error: workflow `{}`: {e}\n", c.name)))?;
-            let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone())
-                .map_err(|f| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f))))?;
+            let mut sim = start::<D, K, S>(c, comm, space, scheme, eos, settings)?;
             write(&mut sim, 0)?;
             let schedule = Schedule {
                 next_output: 1,
@@ -535,6 +561,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     progress.finish();
     let energy1 = energy(&sim);
     let energy0 = schedule.energy_initial;
+    let norm = energy_norm(energy0, &sim);
     let summary = RunSummary {
         name: c.name.clone(),
         particles: n,
@@ -545,7 +572,8 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         mean_neighbours: sim.mean_gather_neighbours(),
         // The largest rank's.
         peak_memory_bytes: peak_memory().map(|m| comm.max_u64(m)),
-        energy_error: energy_error(energy0, energy1, &sim),
+        energy_error: relative(energy1 - energy0, norm),
+        energy_injected_relative: relative(sim.clamps.energy_injected, norm),
         min_time_step,
         timings: Timings {
             words_sent: comm.sum_u64(sim.timings.words_sent),
@@ -567,9 +595,11 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     }
     if summary.clamps.energy > 0 {
         tracing::warn!(
-            "raised {} negative internal energies of condensed matter to 0 (lowest {:e} J/kg)",
+            "raised {} negative internal energies of condensed matter to 0 (lowest {:e} J/kg), injecting {:e} J ({:.2e} of the energy)",
             summary.clamps.energy,
-            summary.clamps.lowest_energy
+            summary.clamps.lowest_energy,
+            summary.clamps.energy_injected,
+            summary.energy_injected_relative
         );
     }
     tracing::info!(
@@ -738,16 +768,21 @@ fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) ->
     })
 }
 
-/// (E1 − E0)/|E0|; a scene that starts with no energy (cold gas at rest)
-/// has its final energy taken relative to Σ m (v²/2 + |u|) instead.
-fn energy_error<const D: usize, K: Kernel<D>, S: Scheme>(e0: f64, e1: f64, sim: &Simulation<D, K, S>) -> f64 {
+/// The energy against which the run's errors are measured: |E0|, or, for a
+/// scene that starts with no energy (cold matter at rest), Σ m (v²/2 + |u|)
+/// at the end.
+fn energy_norm<const D: usize, K: Kernel<D>, S: Scheme>(e0: f64, sim: &Simulation<D, K, S>) -> f64 {
     if e0 != 0.0 {
-        return (e1 - e0) / e0.abs();
+        return e0.abs();
     }
     let s = &sim.state;
-    let scale = sim.sum(|i| s.mass[i] * (0.5 * s.vel[i].iter().map(|v| v * v).sum::<f64>() + s.u[i].abs()));
-    if scale > 0.0 {
-        e1 / scale
+    sim.sum(|i| s.mass[i] * (0.5 * s.vel[i].iter().map(|v| v * v).sum::<f64>() + s.u[i].abs()))
+}
+
+/// `x / norm`, 0 where there is no energy to compare with.
+fn relative(x: f64, norm: f64) -> f64 {
+    if norm > 0.0 {
+        x / norm
     } else {
         0.0
     }
@@ -807,6 +842,8 @@ impl RunSummary {
             ),
             format!("energy_error {:.4e}", self.energy_error),
             format!("energy_clamps {}", self.clamps.energy),
+            format!("energy_injected {:.6e}", self.clamps.energy_injected),
+            format!("energy_injected_relative {:.4e}", self.energy_injected_relative),
             format!("h_max_clamps {}", self.clamps.h_max),
             format!("min_time_step {:.4e}", self.min_time_step),
         ];

@@ -112,6 +112,8 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
         box_size,
         scheme: S::NAME.to_string(),
         num_part: sim.total as u64,
+        // Unknown (NaN) after resuming a checkpoint that did not book it.
+        energy_injected: Some(sim.clamps.energy_injected).filter(|e| !e.is_nan()),
     };
     let resolved = config.to_ron();
     let prov = Provenance {

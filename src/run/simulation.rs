@@ -5,7 +5,8 @@
 
 mod distributed;
 
-use crate::eos::Eos;
+use crate::eos::{Eos, EquationOfState};
+use crate::ic::calibration::Given;
 use crate::integrate;
 use crate::kernel::Kernel;
 use crate::parallel::comm::Comm;
@@ -141,9 +142,60 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             sim.sort_if_needed();
         }
         sim.derived.resize(sim.state.len());
-        integrate::predict(&sim.state, &mut sim.derived, 0.0, true);
-        sim.evaluate()?;
+        sim.reevaluate()?;
         Ok(sim)
+    }
+
+    /// Brings a summed-density initial state to the given one (see
+    /// `ic::calibration`): rounds of evaluation lower the mass of each
+    /// condensed particle that sums above its given density, until none
+    /// does by more than `EQUILIBRIUM_TOLERANCE` (the (r, z) axis column
+    /// and contacts, which the lattice calibration cannot know). Then each
+    /// condensed particle takes the internal energy that gives its given
+    /// pressure at the density it sums to, so that under-dense free
+    /// surfaces are not put in tension. Returns the rounds taken.
+    pub fn equilibrate(&mut self, given: &Given) -> Result<usize, Failure> {
+        let mut rounds = 0;
+        while rounds < EQUILIBRIUM_ROUNDS {
+            // In (r, z) the smoothed radius follows h one evaluation late, so
+            // the first round evaluates again at the settled h.
+            rounds += 1;
+            self.reevaluate()?;
+            let (s, d) = (&mut self.state, &self.derived);
+            let over = (&mut s.mass, &d.rho, &given.rho, &given.condensed)
+                .into_par_iter()
+                .map(|(m, rho, rho_given, condensed)| {
+                    let excess = *condensed && *rho > rho_given * (1.0 + EQUILIBRIUM_TOLERANCE);
+                    if *condensed && rho > rho_given {
+                        *m *= rho_given / rho;
+                    }
+                    u64::from(excess)
+                })
+                .sum::<u64>();
+            if self.comm.sum_u64(over) == 0 {
+                break;
+            }
+        }
+        let (s, d) = (&mut self.state, &self.derived);
+        let eos = &self.eos;
+        (&mut s.u, &d.rho, &s.material, (&given.pressure, &given.condensed))
+            .into_par_iter()
+            .for_each(|(u, rho, material, (p, condensed))| {
+                // Over-dense within the tolerance, no u >= 0 gives P: keep u.
+                if *condensed {
+                    if let Ok(v) = eos[*material as usize].internal_energy(*rho, *p) {
+                        *u = v;
+                    }
+                }
+            });
+        self.reevaluate()?;
+        Ok(rounds)
+    }
+
+    /// Evaluates the forces of the current (unmoved) state afresh.
+    fn reevaluate(&mut self) -> Result<(), Failure> {
+        integrate::predict(&self.state, &mut self.derived, 0.0, true);
+        self.evaluate()
     }
 
     /// Continues from a checkpoint: the particle state in its stored memory
@@ -440,11 +492,26 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.timings.integration += t.elapsed().as_secs_f64();
         self.time += dt;
         self.step += 1;
-        let mut clamps = Clamps::default();
-        let checked = check_state(&mut self.state, &self.energy_scale, &mut clamps);
-        self.clamps.energy += self.comm.sum_u64(clamps.energy);
-        self.clamps.lowest_energy = self.clamps.lowest_energy.min(self.comm.min_f64(clamps.lowest_energy));
-        self.agree(checked)
+        let checked = self.agree(check_state(&self.state, &self.energy_scale));
+        if checked.is_ok() {
+            self.raise_negative_energies();
+        }
+        checked
+    }
+
+    /// Raises the small negative energies `check_state` let through to 0,
+    /// counting them and booking the energy Σ m (0 − u) this adds.
+    fn raise_negative_energies(&mut self) {
+        let s = &self.state;
+        let count = self.comm.sum_u64(s.u.par_iter().filter(|u| **u < 0.0).count() as u64);
+        if count == 0 {
+            return;
+        }
+        let lowest = s.u.par_iter().copied().reduce(|| 0.0, f64::min);
+        self.clamps.energy_injected += self.sum(|i| -s.mass[i] * s.u[i].min(0.0));
+        self.clamps.energy += count;
+        self.clamps.lowest_energy = self.clamps.lowest_energy.min(self.comm.min_f64(lowest));
+        self.state.u.par_iter_mut().filter(|u| **u < 0.0).for_each(|u| *u = 0.0);
     }
 
     /// One outcome for every rank: the failure at the lowest global index,
@@ -482,6 +549,11 @@ fn energy_scales(eos: &[Eos]) -> Vec<f64> {
         .map(|e| e.cold_energy_scale().map_or(0.0, |c2| COLD_ENERGY_FRACTION * c2))
         .collect()
 }
+
+/// `Simulation::equilibrate` stops once no particle sums above its given
+/// density by more than this fraction, or after this many rounds.
+const EQUILIBRIUM_TOLERANCE: f64 = 1e-6;
+const EQUILIBRIUM_ROUNDS: usize = 20;
 
 /// A particle that outgrows its neighbour search has it widened by this
 /// factor, at most `MAX_WIDENINGS` times in one evaluation.
@@ -533,9 +605,10 @@ fn check_finite<const D: usize>(s: &State<D>, d: &Derived<D>) -> Result<(), Fail
 
 /// Positivity and finiteness of the evolved state after a step. Cold
 /// condensed matter may dip below u = 0 under tension; such energies are
-/// raised to 0 and counted (the count is reported), unless they fall below
-/// −1 % of c0², which is a failure like any negative energy in a gas.
-fn check_state<const D: usize>(s: &mut State<D>, energy_scale: &[f64], clamps: &mut Clamps) -> Result<(), Failure> {
+/// raised to 0 afterwards (`Simulation::raise_negative_energies`), unless
+/// they fall below −1 % of c0², which is a failure like any negative
+/// energy in a gas.
+fn check_state<const D: usize>(s: &State<D>, energy_scale: &[f64]) -> Result<(), Failure> {
     if let Some(i) = first_bad(&s.pos, |x| x.iter().any(|v| !v.is_finite())) {
         return Err(Failure {
             index: i,
@@ -564,20 +637,6 @@ fn check_state<const D: usize>(s: &mut State<D>, energy_scale: &[f64], clamps: &
             reason: "is negative",
         });
     }
-    let (count, lowest) = (&mut s.u, material)
-        .into_par_iter()
-        .map(|(u, _)| {
-            if *u < 0.0 {
-                let before = *u;
-                *u = 0.0;
-                (1u64, before)
-            } else {
-                (0, 0.0)
-            }
-        })
-        .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1.min(b.1)));
-    clamps.energy += count;
-    clamps.lowest_energy = clamps.lowest_energy.min(lowest);
     Ok(())
 }
 
@@ -588,6 +647,8 @@ pub struct Clamps {
     pub energy: u64,
     /// The lowest such energy (J/kg).
     pub lowest_energy: f64,
+    /// The energy those raises added, Σ m (0 − u) (J).
+    pub energy_injected: f64,
     /// Particle evaluations whose smoothing length was held at `h_max`
     /// (each has fewer neighbours than the kernel asks for).
     pub h_max: u64,

@@ -13,6 +13,11 @@ const EOS_KINDS: &[&str] = &["ideal_gas", "tillotson", "stiffened_gas", "murnagh
 /// Default η below which cold expanded Tillotson states carry no tension
 /// (Melosh 1989).
 pub const TILLOTSON_ETA_CUT: f64 = 0.8;
+/// A strengthless Tillotson material holds no tension: P ≥ 0 everywhere and
+/// P = 0 in cold states expanded below `TILLOTSON_ETA_CUT`.
+pub const DEFAULT_TENSION: Tension = Tension::Zero {
+    eta_cut: TILLOTSON_ETA_CUT,
+};
 /// Default Tillotson sound-speed floor, as a fraction of √(A/ρ0).
 pub const TILLOTSON_CS_FLOOR: f64 = 0.01;
 
@@ -131,9 +136,7 @@ fn preset(
         return None;
     };
     let base = p.tillotson(
-        Tension::Cut {
-            eta_cut: TILLOTSON_ETA_CUT,
-        },
+        DEFAULT_TENSION,
         TILLOTSON_CS_FLOOR * (p.big_a / p.rho0).sqrt(),
     );
     let empty = Block {
@@ -208,12 +211,7 @@ fn tillotson(base: Option<&Tillotson>, r: &mut BlockReader, diags: &mut Diagnost
     };
     let tension = match r.get("tension") {
         Some(t) => tension(t, diags),
-        None => Some(b.map_or(
-            Tension::Cut {
-                eta_cut: TILLOTSON_ETA_CUT,
-            },
-            |b| b.tension.clone(),
-        )),
+        None => Some(b.map_or(DEFAULT_TENSION, |b| b.tension.clone())),
     };
     let cs_min = match r.get("cs_min") {
         Some(c) => reader::non_negative(c, Dim::VELOCITY, diags),
@@ -252,7 +250,7 @@ fn tillotson(base: Option<&Tillotson>, r: &mut BlockReader, diags: &mut Diagnost
 }
 
 fn tension(e: &Entry, diags: &mut Diagnostics) -> Option<Tension> {
-    let kind = reader::word(e, &["none", "cut", "floor"], diags)?;
+    let kind = reader::word(e, &["none", "cut", "zero", "floor"], diags)?;
     let empty = Block {
         entries: Vec::new(),
         span: e.span(),
@@ -260,7 +258,7 @@ fn tension(e: &Entry, diags: &mut Diagnostics) -> Option<Tension> {
     let mut r = BlockReader::new(e.block.as_ref().unwrap_or(&empty), format!("`tension {kind}`"), diags);
     let t = match kind {
         "none" => Some(Tension::Allow),
-        "cut" => r
+        "cut" | "zero" => r
             .get("eta")
             .map_or(Some(TILLOTSON_ETA_CUT), |x| {
                 reader::check(
@@ -271,7 +269,10 @@ fn tension(e: &Entry, diags: &mut Diagnostics) -> Option<Tension> {
                     diags,
                 )
             })
-            .map(|eta_cut| Tension::Cut { eta_cut }),
+            .map(|eta_cut| match kind {
+                "cut" => Tension::Cut { eta_cut },
+                _ => Tension::Zero { eta_cut },
+            }),
         _ => r
             .require("p_min", "-2.44 GPa", diags)
             .and_then(|x| reader::quantity(x, Dim::PRESSURE, diags))

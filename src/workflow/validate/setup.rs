@@ -78,7 +78,7 @@ pub fn check(c: &Config, parts: &Parts, options: &LoadOptions, diags: &mut Diagn
             return;
         }
     }
-    let h: Vec<f64> = c.bodies.iter().map(|b| initial_h(c, b)).collect();
+    let h: Vec<f64> = c.bodies.iter().map(|b| b.lattice.initial_h(&c.kernel, c.dimensions)).collect();
     let h_top = h.iter().copied().fold(0.0, f64::max);
     if let Some(h_max) = c.kernel.h_max.filter(|&m| m < h_top) {
         diags.push(
@@ -95,13 +95,6 @@ pub fn check(c: &Config, parts: &Parts, options: &LoadOptions, diags: &mut Diagn
         return;
     }
     dry_run(c, parts, diags);
-}
-
-/// The smoothing length set-up gives the particles of body `b`.
-fn initial_h(c: &Config, b: &crate::config::Body) -> f64 {
-    let d = c.dimensions;
-    let site = b.lattice.spacing.iter().product::<f64>() * b.lattice.kind.site_volume_factor(d);
-    c.kernel.eta(d) * site.powf(1.0 / d as f64)
 }
 
 fn dry_run(c: &Config, parts: &Parts, diags: &mut Diagnostics) {
