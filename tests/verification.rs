@@ -286,11 +286,7 @@ fn slab_at_rest_stays_at_rest_with_every_scheme_in_every_geometry() {
         ("ssph, summed density", &["simulation.scheme=ssph"]),
     ];
     // Per geometry: the bound for each scheme above, in c0.
-    let geometries: [(&str, usize, [f64; 3]); 3] = [
-        ("2d", 2, BOUNDS_2D),
-        ("rz", 2, BOUNDS_RZ),
-        ("3d", 3, BOUNDS_3D),
-    ];
+    let geometries: [(&str, usize, [f64; 3]); 3] = [("2d", 2, BOUNDS_2D), ("rz", 2, BOUNDS_RZ), ("3d", 3, BOUNDS_3D)];
     for (geometry, dim, bounds) in geometries {
         let workflow = format!("workflows/verification/slab_rest_{geometry}.ej");
         for ((name, sets), bound) in schemes.iter().zip(bounds) {
@@ -300,7 +296,10 @@ fn slab_at_rest_stays_at_rest_with_every_scheme_in_every_geometry() {
                 .chunks(3)
                 .map(|v| v[..dim].iter().map(|c| c * c).sum::<f64>().sqrt())
                 .fold(0.0, f64::max);
-            println!("slab_rest_{geometry} {name}: max speed {vmax:.3e} m/s = {:.2e} c0", vmax / c0);
+            println!(
+                "slab_rest_{geometry} {name}: max speed {vmax:.3e} m/s = {:.2e} c0",
+                vmax / c0
+            );
             assert!(vmax <= bound * c0, "{geometry} {name}: {vmax} m/s");
             assert!(bound <= 1e-3);
         }

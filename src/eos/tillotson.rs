@@ -557,7 +557,6 @@ mod tests {
 
     #[test]
     fn tillotson_zero_keeps_every_pressure_non_negative() {
-        let allow = aluminium();
         let zero = Tillotson {
             tension: Tension::Zero { eta_cut: 0.8 },
             ..aluminium()

@@ -48,9 +48,16 @@ pub fn bulk_density_ratio<const D: usize, K: Kernel<D>>(lattice: &Lattice, eta: 
 fn lattice_sum<const D: usize, K: Kernel<D>>(lattice: &Lattice, h: f64) -> f64 {
     let reach = K::support(h) + 2.0 * lattice.spacing.iter().copied().fold(0.0, f64::max);
     let mut sum = 0.0;
-    lattice::sites::<D>(lattice.kind, &lattice.spacing, &[0.0; D], &[-reach; D], &[reach; D], |x| {
-        sum += K::w(x.iter().map(|c| c * c).sum::<f64>().sqrt(), h);
-    });
+    lattice::sites::<D>(
+        lattice.kind,
+        &lattice.spacing,
+        &[0.0; D],
+        &[-reach; D],
+        &[reach; D],
+        |x| {
+            sum += K::w(x.iter().map(|c| c * c).sum::<f64>().sqrt(), h);
+        },
+    );
     sum
 }
 

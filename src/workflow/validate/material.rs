@@ -135,10 +135,7 @@ fn preset(
         });
         return None;
     };
-    let base = p.tillotson(
-        DEFAULT_TENSION,
-        TILLOTSON_CS_FLOOR * (p.big_a / p.rho0).sqrt(),
-    );
+    let base = p.tillotson(DEFAULT_TENSION, TILLOTSON_CS_FLOOR * (p.big_a / p.rho0).sqrt());
     let empty = Block {
         entries: Vec::new(),
         span,

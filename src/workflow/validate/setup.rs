@@ -78,7 +78,11 @@ pub fn check(c: &Config, parts: &Parts, options: &LoadOptions, diags: &mut Diagn
             return;
         }
     }
-    let h: Vec<f64> = c.bodies.iter().map(|b| b.lattice.initial_h(&c.kernel, c.dimensions)).collect();
+    let h: Vec<f64> = c
+        .bodies
+        .iter()
+        .map(|b| b.lattice.initial_h(&c.kernel, c.dimensions))
+        .collect();
     let h_top = h.iter().copied().fold(0.0, f64::max);
     if let Some(h_max) = c.kernel.h_max.filter(|&m| m < h_top) {
         diags.push(
