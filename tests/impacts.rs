@@ -85,10 +85,9 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
         // The cavity is well formed: deeper than the projectile radius and wider.
         assert!(depth > 500.0 && radius > 500.0, "{scheme}: {depth} {radius}\n{report}");
         assert!(number(&row(&report, "ejected mass")) > 0.0);
-        // SSPH's summed density is too low at free surfaces: cold material
-        // there goes into tension, and raising its negative energies to 0
-        // adds energy. DISPH conserves to a few 1e-3.
-        let bound = if scheme == "ssph" { 0.1 } else { 1e-2 };
+        // 3x the measured 1.5e-3 (SSPH, summed density calibrated; 4.4e-2
+        // before the calibration, bound 0.1); DISPH measured 3.8e-3.
+        let bound = if scheme == "ssph" { 5e-3 } else { 1e-2 };
         assert!(error.abs() < bound, "{scheme}: energy error {error}");
     }
 }
@@ -143,28 +142,30 @@ fn glass_on_water_and_3d_scenes_open_a_cavity_with_both_schemes() {
         "body.water.lattice.spacing=0.4 mm",
     ];
     let longer: &[&str] = &["run.end_time=0.33 s", "output.every=0.033 s"];
-    // Measured P_cc (GPa), crater depth and radius (m), SSPH then DISPH.
+    // Measured P_cc (GPa), crater depth and radius (m), SSPH then DISPH;
+    // SSPH's re-measured once its summed density started calibrated (glass
+    // on water in (r, z) moved most: crater depth 10.27 to 12.83 mm).
     type Measured = [[f64; 3]; 2];
     let scenes: [(&str, &[&str], Measured); 4] = [
         (
             "workflows/impacts/glass_on_water_2d.ej",
             coarse,
-            [[17.41, 7.943e-3, 7.437e-3], [15.06, 9.197e-3, 7.334e-3]],
+            [[17.02, 7.197e-3, 7.631e-3], [15.06, 9.197e-3, 7.334e-3]],
         ),
         (
             "workflows/impacts/glass_on_water_rz.ej",
             coarse,
-            [[16.20, 10.27e-3, 5.407e-3], [13.54, 8.507e-3, 5.655e-3]],
+            [[15.24, 12.83e-3, 5.364e-3], [13.54, 8.507e-3, 5.655e-3]],
         ),
         (
             "workflows/impacts/al_on_al_3d.ej",
             longer,
-            [[39.48, 390.7, 918.3], [37.48, 382.3, 949.7]],
+            [[38.82, 374.8, 925.9], [37.48, 382.3, 949.7]],
         ),
         (
             "workflows/impacts/al_on_al_3d_oblique.ej",
             longer,
-            [[20.69, 427.8, 422.6], [18.04, 365.0, 406.6]],
+            [[18.89, 451.7, 410.3], [18.04, 365.0, 406.6]],
         ),
     ];
     for (workflow, sets, measured) in scenes {
