@@ -44,6 +44,7 @@ fn analyze(out: &Path) -> String {
         "impact_report.md",
         "impact_peak_pressure.png",
         "impact_crater.png",
+        "impact_ejecta.png",
     ] {
         assert!(out.join(file).exists(), "{file} missing");
     }

@@ -36,6 +36,14 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// At or above half its material's reference density: part of the
+    /// target or projectile rather than spray. Materials without a
+    /// reference density (gases) always count.
+    fn dense(&self, material: u32, rho: f64) -> bool {
+        let rho0 = self.rho0.get(material as usize).copied().unwrap_or(f64::NAN);
+        rho0.is_nan() || rho >= 0.5 * rho0
+    }
+
     /// The projectile is the moving sphere; the target the body with a
     /// flat top (a box or a half-space with an upward normal).
     pub fn from_config(c: &Config) -> Result<Scene, String> {
@@ -239,6 +247,11 @@ pub struct Frame {
     /// Half-width of the cavity at the pre-impact surface: the nearest
     /// such material to the axis within one spacing below the surface (m).
     pub crater_radius: f64,
+    /// Height above the pre-impact surface of the highest target material
+    /// at or above half its reference density between one and two crater
+    /// radii from the axis: the rim and the root of the ejecta curtain
+    /// (m; 0 while there is no cavity or nothing stands above the surface).
+    pub rim_height: f64,
     /// Contact between projectile and target, see [`Contact`].
     pub contact: Contact,
     /// Energy floors and clamps added up to this snapshot (J, as `kinetic`),
@@ -303,6 +316,20 @@ fn contact(scene: &Scene, x: &[f64], m: &[f64], body: &[u32]) -> Contact {
     }
 }
 
+/// See [`Frame::rim_height`].
+fn rim_height(scene: &Scene, x: &[f64], rho: &[f64], body: &[u32], mat: &[u32], radius: f64) -> f64 {
+    if radius <= 0.0 {
+        return 0.0;
+    }
+    (0..rho.len())
+        .filter(|&i| body[i] == scene.target)
+        .filter(|&i| scene.dense(mat[i], rho[i]))
+        .map(|i| &x[3 * i..3 * i + 3])
+        .filter(|xi| (radius..=2.0 * radius).contains(&scene.off_axis(xi)))
+        .map(|xi| scene.height(xi) - scene.surface)
+        .fold(0.0, f64::max)
+}
+
 pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
     let x = f64s(s, "Coordinates")?;
     let v = f64s(s, "Velocities")?;
@@ -324,10 +351,7 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
         if body[i] == scene.target && h > 0.0 && vi[up] > 0.0 {
             ejected += m[i];
         }
-        let rho0 = scene.rho0.get(mat[i] as usize).copied().unwrap_or(f64::NAN);
-        // Materials without a reference density (gases) always count.
-        let dense = rho0.is_nan() || rho[i] >= 0.5 * rho0;
-        if !dense {
+        if !scene.dense(mat[i], rho[i]) {
             continue;
         }
         let r = scene.off_axis(xi);
@@ -338,6 +362,7 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
             radius = radius.min(r);
         }
     }
+    let radius = if radius.is_finite() { radius } else { 0.0 };
     let whole = scene.symmetry;
     Ok(Frame {
         time: s.header.time,
@@ -345,7 +370,8 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
         internal: whole * internal,
         ejected_mass: whole * ejected,
         crater_depth: if top.is_finite() { (-top).max(0.0) } else { 0.0 },
-        crater_radius: if radius.is_finite() { radius } else { 0.0 },
+        crater_radius: radius,
+        rim_height: rim_height(scene, x, rho, body, mat, radius),
         contact: contact(scene, x, m, body),
         injected: s.header.energy_injected.map(|e| whole * e),
     })
@@ -402,6 +428,31 @@ mod tests {
         let c = contact(&scene, &x, &m, &b);
         assert_eq!(c.mixed_mass_fraction, 0.5);
         assert_eq!(c.interface, 8);
+    }
+
+    #[test]
+    fn rim_height_is_the_highest_dense_target_between_one_and_two_crater_radii() {
+        let scene = Scene {
+            dimensions: 2,
+            center: [0.0, 1.0, 0.0],
+            radius: 1.0,
+            surface: 0.0,
+            spacing: 1.0,
+            projectile: 0,
+            target: 1,
+            speed: 5e3,
+            rho0: vec![1.0, 1.0],
+            symmetry: 1.0,
+        };
+        // Target particles at r = 1, 3, 5 and 9, heights 0.5, 2, 3 and 7;
+        // the one at r = 5 is spray (a quarter of its density).
+        let x = [1.0, 0.5, 0.0, 3.0, 2.0, 0.0, 5.0, 3.0, 0.0, 9.0, 7.0, 0.0];
+        let rho = [1.0, 1.0, 0.25, 1.0];
+        let (body, mat) = ([1, 1, 1, 1], [1, 1, 1, 1]);
+        // Crater radius 3: r in [3, 6] counts, and only the dense one.
+        assert_eq!(super::rim_height(&scene, &x, &rho, &body, &mat, 3.0), 2.0);
+        assert_eq!(super::rim_height(&scene, &x, &rho, &[1, 1, 1, 0], &mat, 4.5), 0.0);
+        assert_eq!(super::rim_height(&scene, &x, &rho, &body, &mat, 0.0), 0.0);
     }
 
     #[test]

@@ -57,12 +57,12 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
 
     let mut csv = String::from(
         "time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m,\
-         contact_gap_spacings,contact_particles,mixed_mass_fraction,injected_J\n",
+         contact_gap_spacings,contact_particles,mixed_mass_fraction,injected_J,rim_height_m\n",
     );
     for f in &frames {
         let _ = writeln!(
             csv,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4},{:e}",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4},{:e},{:e}",
             f.time,
             f.kinetic,
             f.internal,
@@ -73,7 +73,8 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
             f.contact.gap,
             f.contact.interface,
             f.contact.mixed_mass_fraction,
-            f.injected.unwrap_or(f64::NAN)
+            f.injected.unwrap_or(f64::NAN),
+            f.rim_height
         );
     }
     write(&dir.join("impact_frames.csv"), &csv)?;
@@ -89,7 +90,8 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
 }
 
 /// `impact_peak_pressure.png` (log–log, with the fitted decay) and
-/// `impact_crater.png` (depth and radius against time).
+/// `impact_crater.png` (depth, radius and rim height against time) and
+/// `impact_ejecta.png` (ejected mass against time).
 fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> Result<(), Error> {
     use crate::render::plot::{plot, Axes, Series};
     let peak: Vec<(f64, f64)> = profile
@@ -137,6 +139,7 @@ fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> R
     plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_peak_pressure.png"))?;
     let depth: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.crater_depth)).collect();
     let radius: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.crater_radius)).collect();
+    let rim: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.rim_height)).collect();
     let title = format!("{name}: crater");
     let series = [
         Series {
@@ -151,6 +154,12 @@ fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> R
             color: [255, 127, 14],
             line: true,
         },
+        Series {
+            label: "rim height",
+            points: &rim,
+            color: [44, 160, 44],
+            line: true,
+        },
     ];
     let axes = Axes {
         title: &title,
@@ -159,7 +168,23 @@ fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> R
         log_x: false,
         log_y: false,
     };
-    plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_crater.png"))
+    plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_crater.png"))?;
+    let ejected: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.ejected_mass)).collect();
+    let title = format!("{name}: target mass above the surface moving upward");
+    let series = [Series {
+        label: "ejected mass",
+        points: &ejected,
+        color: [148, 103, 189],
+        line: true,
+    }];
+    let axes = Axes {
+        title: &title,
+        x_label: "time (s)",
+        y_label: "kg",
+        log_x: false,
+        log_y: false,
+    };
+    plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_ejecta.png"))
 }
 
 fn markdown(
@@ -221,6 +246,7 @@ fn markdown(
     let _ = writeln!(t, "| tracers on the axis | {} |", profile.peak.len());
     let _ = writeln!(t, "| crater depth at the end | {:.4e} m |", last.crater_depth);
     let _ = writeln!(t, "| crater radius at the end | {:.4e} m |", last.crater_radius);
+    let _ = writeln!(t, "| rim height at the end | {:.4e} m |", last.rim_height);
     let _ = writeln!(t, "| ejected mass at the end | {:.4e} kg |", last.ejected_mass);
     let _ = writeln!(
         t,
@@ -248,7 +274,7 @@ fn markdown(
     };
     let _ = writeln!(
         t,
-        "\n![peak pressure](impact_peak_pressure.png)\n\n![crater](impact_crater.png)\n\n\
+        "\n![peak pressure](impact_peak_pressure.png)\n\n![crater](impact_crater.png)\n\n![ejecta](impact_ejecta.png)\n\n\
          Per snapshot: `impact_frames.csv`; peak pressure of the axis tracers against d/a: \
          `impact_peak_pressure.csv`. Definitions: docs/impacts.md."
     );

@@ -183,6 +183,7 @@ impl Store {
             ("LowestClampedEnergy", Value::F64(sim.clamps.lowest_energy)),
             ("InjectedEnergy", Value::F64(sim.clamps.energy_injected)),
             ("ClampedSmoothingLengths", Value::U64(sim.clamps.h_max)),
+            ("RetriedSteps", Value::U64(sim.clamps.retried_steps)),
             ("Dimension", Value::U64(D as u64)),
             ("Scheme", Value::Str(S::NAME.to_string())),
             ("Kernel", Value::Str(workflow.config.kernel.kind.name().to_string())),
@@ -431,6 +432,7 @@ pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, Engin
         lowest_energy: c.f64("LowestClampedEnergy")?,
         // A diagnostic counter; files written before it existed resume from 0.
         h_max: c.u64("ClampedSmoothingLengths").unwrap_or(0),
+        retried_steps: c.u64("RetriedSteps").unwrap_or(0),
     };
     Ok((state, engine, schedule, clamps))
 }

@@ -377,8 +377,14 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
     let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone()).map_err(initial)?;
     if calibrate {
         let given = ic::calibration::given_state(c, &sim.state, &sim.eos);
-        let rounds = sim.equilibrate(&given).map_err(initial)?;
-        tracing::info!("summed density calibrated to the given state in {rounds} rounds");
+        let (rounds, excess) = sim.equilibrate(&given).map_err(initial)?;
+        if excess > simulation::EQUILIBRIUM_TOLERANCE {
+            tracing::warn!(
+                "summed density calibrated in {rounds} rounds, the most allowed; it still exceeds the given density by up to {excess:.2e}"
+            );
+        } else {
+            tracing::info!("summed density calibrated to the given state in {rounds} rounds");
+        }
     }
     Ok(sim)
 }
@@ -591,6 +597,12 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             "held {} particle evaluations at h_max = {:e} m",
             summary.clamps.h_max,
             c.kernel.h_max.unwrap_or(f64::INFINITY)
+        );
+    }
+    if summary.clamps.retried_steps > 0 {
+        tracing::warn!(
+            "took {} steps again in sub-steps after they failed their checks",
+            summary.clamps.retried_steps
         );
     }
     if summary.clamps.energy > 0 {
@@ -845,6 +857,7 @@ impl RunSummary {
             format!("energy_injected {:.6e}", self.clamps.energy_injected),
             format!("energy_injected_relative {:.4e}", self.energy_injected_relative),
             format!("h_max_clamps {}", self.clamps.h_max),
+            format!("retried_steps {}", self.clamps.retried_steps),
             format!("min_time_step {:.4e}", self.min_time_step),
         ];
         if let Some(cpu) = cpu_seconds() {

@@ -88,6 +88,8 @@ pub struct Simulation<const D: usize, K: Kernel<D>, S: Scheme> {
     pub clamps: Clamps,
     tree: Tree<D>,
     moved_since_sort: f64,
+    /// The state at the start of the current step.
+    start: Start<D>,
     /// u_c per material for the energy time-step limit (`integrate`).
     energy_scale: Vec<f64>,
     /// The ranks this simulation runs on.
@@ -129,6 +131,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             clamps: Clamps::default(),
             tree: Tree::default(),
             moved_since_sort: f64::INFINITY,
+            start: Start::default(),
             energy_scale,
             comm,
             offset: 0,
@@ -153,26 +156,30 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// and contacts, which the lattice calibration cannot know). Then each
     /// condensed particle takes the internal energy that gives its given
     /// pressure at the density it sums to, so that under-dense free
-    /// surfaces are not put in tension. Returns the rounds taken.
-    pub fn equilibrate(&mut self, given: &Given) -> Result<usize, Failure> {
+    /// surfaces are not put in tension. Returns the rounds taken and the
+    /// largest relative excess of a summed over a given density left after
+    /// the last one (within `EQUILIBRIUM_TOLERANCE` unless the rounds ran out).
+    pub fn equilibrate(&mut self, given: &Given) -> Result<(usize, f64), Failure> {
         let mut rounds = 0;
+        let mut excess = 0.0;
         while rounds < EQUILIBRIUM_ROUNDS {
             // In (r, z) the smoothed radius follows h one evaluation late, so
             // the first round evaluates again at the settled h.
             rounds += 1;
             self.reevaluate()?;
             let (s, d) = (&mut self.state, &self.derived);
-            let over = (&mut s.mass, &d.rho, &given.rho, &given.condensed)
+            let largest = (&mut s.mass, &d.rho, &given.rho, &given.condensed)
                 .into_par_iter()
                 .map(|(m, rho, rho_given, condensed)| {
-                    let excess = *condensed && *rho > rho_given * (1.0 + EQUILIBRIUM_TOLERANCE);
-                    if *condensed && rho > rho_given {
-                        *m *= rho_given / rho;
+                    if !*condensed || rho <= rho_given {
+                        return 0.0;
                     }
-                    u64::from(excess)
+                    *m *= rho_given / rho;
+                    rho / rho_given - 1.0
                 })
-                .sum::<u64>();
-            if self.comm.sum_u64(over) == 0 {
+                .reduce(|| 0.0, f64::max);
+            excess = self.comm.max_f64(largest);
+            if excess <= EQUILIBRIUM_TOLERANCE {
                 break;
             }
         }
@@ -189,7 +196,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
                 }
             });
         self.reevaluate()?;
-        Ok(rounds)
+        Ok((rounds, excess))
     }
 
     /// Evaluates the forces of the current (unmoved) state afresh.
@@ -245,6 +252,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             clamps,
             tree,
             moved_since_sort: engine.moved_since_sort,
+            start: Start::default(),
             energy_scale,
             comm,
             offset: engine.first,
@@ -465,9 +473,44 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         (dt_all, self.comm.min_u64(mine) as usize)
     }
 
-    /// One kick–drift–kick step of length `dt`.
+    /// Advances the state by `dt`. A step whose result fails the checks
+    /// (`check_state`, or a failure in the force evaluation) is taken again
+    /// from its start in `RETRY_SUBSTEPS` sub-steps, then in the square of
+    /// that: the time-step limits follow the rates of the step before, and
+    /// a particle whose expansion sets in within one step (a lone particle
+    /// of the spray hit by another) outruns them. Either way the step
+    /// covers `dt` and counts once, so output times and counters are kept.
     pub fn advance(&mut self, dt: f64) -> Result<(), Failure> {
         self.sort_if_needed();
+        self.start
+            .save(&self.state, self.time, self.step, self.moved_since_sort, self.clamps);
+        let mut outcome = self.kick_drift_kick(dt);
+        let mut substeps = 1;
+        while outcome.is_err() && substeps < RETRY_SUBSTEPS * RETRY_SUBSTEPS {
+            substeps *= RETRY_SUBSTEPS;
+            self.restore_start();
+            self.clamps.retried_steps += 1;
+            let sub = dt / substeps as f64;
+            outcome = (0..substeps).try_for_each(|_| self.kick_drift_kick(sub));
+        }
+        if outcome.is_ok() {
+            self.time = self.start.time + dt;
+            self.step = self.start.step + 1;
+        }
+        outcome
+    }
+
+    /// Puts back the state saved at the start of the step.
+    fn restore_start(&mut self) {
+        let retried = self.clamps.retried_steps;
+        let b = &self.start;
+        self.state.copy_from(&b.state);
+        (self.time, self.step, self.moved_since_sort, self.clamps) = (b.time, b.step, b.moved, b.clamps);
+        self.clamps.retried_steps = retried;
+    }
+
+    /// One kick–drift–kick step of length `dt`.
+    fn kick_drift_kick(&mut self, dt: f64) -> Result<(), Failure> {
         let t = Instant::now();
         let half = 0.5 * dt;
         let evolve = self.scheme.evolves_density();
@@ -550,9 +593,29 @@ fn energy_scales(eos: &[Eos]) -> Vec<f64> {
         .collect()
 }
 
+/// A failed step is taken again in this many sub-steps, then in its square.
+const RETRY_SUBSTEPS: usize = 4;
+
+/// The state at the start of a step, kept to take the step again.
+#[derive(Default)]
+struct Start<const D: usize> {
+    state: State<D>,
+    time: f64,
+    step: u64,
+    moved: f64,
+    clamps: Clamps,
+}
+
+impl<const D: usize> Start<D> {
+    fn save(&mut self, state: &State<D>, time: f64, step: u64, moved: f64, clamps: Clamps) {
+        self.state.copy_from(state);
+        (self.time, self.step, self.moved, self.clamps) = (time, step, moved, clamps);
+    }
+}
+
 /// `Simulation::equilibrate` stops once no particle sums above its given
 /// density by more than this fraction, or after this many rounds.
-const EQUILIBRIUM_TOLERANCE: f64 = 1e-6;
+pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-6;
 const EQUILIBRIUM_ROUNDS: usize = 20;
 
 /// A particle that outgrows its neighbour search has it widened by this
@@ -640,7 +703,7 @@ fn check_state<const D: usize>(s: &State<D>, energy_scale: &[f64]) -> Result<(),
     Ok(())
 }
 
-/// Values raised to a floor, for the run's report.
+/// Values raised to a floor, and steps taken again, for the run's report.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Clamps {
     /// Negative internal energies of condensed matter raised to 0.
@@ -652,4 +715,6 @@ pub struct Clamps {
     /// Particle evaluations whose smoothing length was held at `h_max`
     /// (each has fewer neighbours than the kernel asks for).
     pub h_max: u64,
+    /// Steps that failed their checks and were taken again in sub-steps.
+    pub retried_steps: u64,
 }

@@ -61,6 +61,23 @@ pub struct Derived<const D: usize> {
 }
 
 impl<const D: usize> State<D> {
+    /// Becomes a copy of `other`, reusing its own allocations.
+    pub fn copy_from(&mut self, other: &State<D>) {
+        self.id.clone_from(&other.id);
+        self.body.clone_from(&other.body);
+        self.material.clone_from(&other.material);
+        self.mass.clone_from(&other.mass);
+        self.pos.clone_from(&other.pos);
+        self.vel.clone_from(&other.vel);
+        self.u.clone_from(&other.u);
+        self.rho.clone_from(&other.rho);
+        self.h.clone_from(&other.h);
+        self.acc.clone_from(&other.acc);
+        self.du.clone_from(&other.du);
+        self.drho.clone_from(&other.drho);
+        self.peak_pressure.clone_from(&other.peak_pressure);
+    }
+
     pub fn len(&self) -> usize {
         self.id.len()
     }
