@@ -245,3 +245,70 @@ fn rendered_materials_cover_their_areas(out: &Path) {
         "projectile share: drawn {drawn}, particles {share}"
     );
 }
+
+/// The verdict on the seed's finding in docs/results/impacts-resolution.md
+/// is computed by scripts/impact_resolution.py from the runs' frames: given
+/// frames whose SSPH/DISPH ratios are set, it names the resolutions where
+/// SSPH is ahead by more than 5 % and says from which one on the finding
+/// holds, and it writes every frame and both figures.
+#[test]
+fn the_resolution_verdict_follows_the_ratios_of_the_frames() {
+    let python = common::root().join(".venv/bin/python");
+    if !python.exists() {
+        assert!(
+            std::env::var_os("EJECTA_REQUIRE_PYTHON").is_none(),
+            "EJECTA_REQUIRE_PYTHON is set but .venv is missing"
+        );
+        println!("note: no .venv (scripts/python-env.sh creates it); verdict check skipped");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // (test, CPPR) -> SSPH/DISPH ratio of ejected mass and of rim height.
+    let ratios = [
+        ("al_rz", 5, 1.00, 0.8),
+        ("al_rz", 10, 1.10, 0.8),
+        ("al_rz", 20, 1.20, 0.8),
+        ("glass_rz", 5, 1.20, 1.3),
+        ("glass_rz", 10, 0.90, 1.3),
+        ("glass_rz", 20, 1.02, 1.3),
+    ];
+    for (test, cppr, mass, rim) in ratios {
+        for (scheme, f_mass, f_rim) in [("ssph", mass, rim), ("disph", 1.0, 1.0)] {
+            let run = dir.path().join(format!("{test}_{cppr}cppr_{scheme}"));
+            std::fs::create_dir(&run).unwrap();
+            let mut csv = String::from("time_s,ejected_mass_kg,rim_height_m\n");
+            for k in 0..4 {
+                let t = k as f64;
+                csv += &format!("{t:e},{:e},{:e}\n", f_mass * t, f_rim * 2.0 * t);
+            }
+            std::fs::write(run.join("impact_frames.csv"), csv).unwrap();
+        }
+    }
+    std::fs::write(dir.path().join("glass_rz_20cppr_ssph/failed"), "numerical failure").unwrap();
+    let (frames, figures) = (dir.path().join("frames.csv"), dir.path().join("figures"));
+    let o = std::process::Command::new(&python)
+        .arg(common::root().join("scripts/impact_resolution.py"))
+        .args([dir.path(), &frames, &figures])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let line = |start: &str| {
+        out.lines()
+            .find(|l| l.starts_with(start))
+            .unwrap_or_else(|| panic!("no line `{start}` in\n{out}"))
+            .to_string()
+    };
+    assert!(line("- **Al on Al at 5 km/s**, ejected mass").ends_with("holds from 10 CPPR on."));
+    assert!(line("- **Al on Al at 5 km/s**, rim height").ends_with("does not hold at 20 CPPR: SSPH's is the smaller."));
+    assert!(line("- **glass on water at 4.64 km/s**, ejected mass")
+        .ends_with("does not hold at 20 CPPR: the two agree within 5 %."));
+    assert!(line("- **glass on water at 4.64 km/s**, rim height").ends_with("holds from 5 CPPR on."));
+    assert!(line("  - 10 CPPR: SSPH/DISPH 1.100 at t = 3 s (SSPH more)").ends_with("in 3 of 3 frames."));
+    assert!(line("  - 20 CPPR: SSPH/DISPH 1.020 at t = 3e+06 µs").contains("(a run stopped early)"));
+    // Every frame of every run: 12 runs of 4 frames, and the header.
+    assert_eq!(std::fs::read_to_string(&frames).unwrap().lines().count(), 12 * 4 + 1);
+    for png in ["ejected_mass.png", "rim_height.png"] {
+        assert!(figures.join(png).metadata().unwrap().len() > 10_000, "{png}");
+    }
+}
