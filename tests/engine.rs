@@ -153,15 +153,9 @@ fn snapshots_hold_the_gadget_fields_in_id_order() {
 /// (set by scripts/test.sh) turns its absence into a failure.
 #[test]
 fn h5py_and_yt_read_engine_snapshots_in_1d_2d_3d() {
-    let python = common::root().join(".venv/bin/python");
-    if !python.exists() {
-        assert!(
-            std::env::var_os("EJECTA_REQUIRE_PYTHON").is_none(),
-            "EJECTA_REQUIRE_PYTHON is set but .venv is missing"
-        );
-        println!("note: no .venv (scripts/python-env.sh creates it); h5py/yt check skipped");
+    let Some(python) = common::python("h5py/yt check") else {
         return;
-    }
+    };
     for (workflow, sets) in [
         (
             "workflows/verification/sod_1d.ej",

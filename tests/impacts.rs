@@ -253,15 +253,9 @@ fn rendered_materials_cover_their_areas(out: &Path) {
 /// holds, and it writes every frame and both figures.
 #[test]
 fn the_resolution_verdict_follows_the_ratios_of_the_frames() {
-    let python = common::root().join(".venv/bin/python");
-    if !python.exists() {
-        assert!(
-            std::env::var_os("EJECTA_REQUIRE_PYTHON").is_none(),
-            "EJECTA_REQUIRE_PYTHON is set but .venv is missing"
-        );
-        println!("note: no .venv (scripts/python-env.sh creates it); verdict check skipped");
+    let Some(python) = common::python("verdict check") else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     // (test, CPPR) -> SSPH/DISPH ratio of ejected mass and of rim height.
     let ratios = [

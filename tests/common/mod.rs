@@ -11,6 +11,22 @@ pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The analysis environment's Python (scripts/python-env.sh makes it), or
+/// None with a note when it is missing; EJECTA_REQUIRE_PYTHON=1 (set by
+/// scripts/test.sh) turns its absence into a failure.
+pub fn python(check: &str) -> Option<PathBuf> {
+    let python = root().join(".venv/bin/python");
+    if python.exists() {
+        return Some(python);
+    }
+    assert!(
+        std::env::var_os("EJECTA_REQUIRE_PYTHON").is_none(),
+        "EJECTA_REQUIRE_PYTHON is set but .venv is missing"
+    );
+    println!("note: no .venv (scripts/python-env.sh creates it); {check} skipped");
+    None
+}
+
 pub fn ejecta(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ejecta"))
         .args(args)
