@@ -14,7 +14,7 @@
 # ejected mass and rim height against time, and whether the seed's "SSPH
 # generates greater amounts of ejected mass" holds, and from which
 # resolution on), docs/results/impacts-resolution.csv (every frame of every
-# run) and the figures in docs/results/impacts-resolution/. About 60 minutes
+# run) and the figures in docs/results/impacts-resolution/. About 90 minutes
 # on 2 cores. Writes the runs into results/resolution/ (or $1).
 # measures: scripts/impact_resolution.py
 set -euo pipefail

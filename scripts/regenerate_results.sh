@@ -4,7 +4,7 @@
 # generator took. Commit the tables afterwards; scripts/check_results.sh
 # then passes. Wall times on 2 cores (Intel Xeon @ 2.6 GHz, shared with
 # other work, so they vary):
-#   docs/results/stability.md            scripts/stability.sh           about 10 min (588 s measured)
+#   docs/results/stability.md            scripts/stability.sh           about 5 min (254 s on an AMD EPYC)
 #   docs/results/impacts.md              scripts/seed_figures.sh        about 2 min of runs (the
 #                                        table's wall column) after a release build
 #   docs/results/impacts-production.md   scripts/impact_production.sh   about 30 min (27 min of runs)

@@ -129,6 +129,10 @@ fn overrides_are_checked_like_the_file() {
         ("sim.scheme=ssph", "did you mean `simulation`?"),
         ("run.cfl=", "no value"),
         ("run.cfl=0.1 0.2", "unexpected text after the value"),
+        (
+            "simulation.scheme=ssph { density continuity }",
+            "then `simulation.scheme.density=continuity`",
+        ),
     ];
     for (set, expect) in cases {
         let o = ejecta(&["check", q, "--set", set]);

@@ -86,9 +86,10 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
         // The cavity is well formed: deeper than the projectile radius and wider.
         assert!(depth > 500.0 && radius > 500.0, "{scheme}: {depth} {radius}\n{report}");
         assert!(number(&row(&report, "ejected mass")) > 0.0);
-        // 3x the measured 1.5e-3 (SSPH, summed density calibrated; 4.4e-2
-        // before the calibration, bound 0.1); DISPH measured 3.8e-3.
-        let bound = if scheme == "ssph" { 5e-3 } else { 1e-2 };
+        // 3x the measured 1.17e-3 (SSPH, summed density calibrated; 4.4e-2
+        // before the calibration, bound 0.1) and 2.36e-3 (DISPH; 3.8e-3 and
+        // 1.5e-3 with the Balsara switch on).
+        let bound = if scheme == "ssph" { 3.5e-3 } else { 7e-3 };
         assert!(error.abs() < bound, "{scheme}: energy error {error}");
     }
 }
@@ -101,13 +102,14 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
 /// density; SSPH with summed density is reported in docs/impacts.md.
 #[test]
 fn al_on_al_rz_contact_pressure_is_inside_the_benchmark_envelope() {
-    // With the energy error allowed: 3x the measured 3.4e-3 (DISPH) and
-    // 1.3e-3 (SSPH, continuity density).
+    // With the energy error allowed: 3x the measured 1.22e-3 (DISPH) and
+    // 3.95e-4 (SSPH, continuity density); 3.4e-3 and 1.3e-3 with the
+    // Balsara switch on.
     for (sets, energy_bound) in [
-        (&["simulation.scheme=disph"][..], 1e-2),
+        (&["simulation.scheme=disph"][..], 3.7e-3),
         (
             &["simulation.scheme=ssph", "simulation.scheme.density=continuity"][..],
-            4e-3,
+            1.2e-3,
         ),
     ] {
         let mut all: Vec<&str> = sets.to_vec();
@@ -143,30 +145,31 @@ fn glass_on_water_and_3d_scenes_open_a_cavity_with_both_schemes() {
         "body.water.lattice.spacing=0.4 mm",
     ];
     let longer: &[&str] = &["run.end_time=0.33 s", "output.every=0.033 s"];
-    // Measured P_cc (GPa), crater depth and radius (m), SSPH then DISPH;
-    // SSPH's re-measured once its summed density started calibrated (glass
-    // on water in (r, z) moved most: crater depth 10.27 to 12.83 mm).
+    // Measured P_cc (GPa), crater depth and radius (m), SSPH then DISPH,
+    // re-measured when the scenes turned the Balsara switch off (the
+    // oblique impact moved most: SSPH's P_cc 18.89 to 14.70 GPa, its
+    // crater radius 410.3 to 351.9 m).
     type Measured = [[f64; 3]; 2];
     let scenes: [(&str, &[&str], Measured); 4] = [
         (
             "workflows/impacts/glass_on_water_2d.ej",
             coarse,
-            [[17.02, 7.197e-3, 7.631e-3], [15.06, 9.197e-3, 7.334e-3]],
+            [[16.57, 8.342e-3, 7.287e-3], [14.75, 9.333e-3, 7.278e-3]],
         ),
         (
             "workflows/impacts/glass_on_water_rz.ej",
             coarse,
-            [[15.24, 12.83e-3, 5.364e-3], [13.54, 8.507e-3, 5.655e-3]],
+            [[14.21, 10.54e-3, 4.885e-3], [12.81, 9.392e-3, 5.161e-3]],
         ),
         (
             "workflows/impacts/al_on_al_3d.ej",
             longer,
-            [[38.82, 374.8, 925.9], [37.48, 382.3, 949.7]],
+            [[38.52, 368.7, 911.5], [37.50, 374.3, 922.8]],
         ),
         (
             "workflows/impacts/al_on_al_3d_oblique.ej",
             longer,
-            [[18.89, 451.7, 410.3], [18.04, 365.0, 406.6]],
+            [[14.70, 349.6, 351.9], [16.55, 357.0, 350.6]],
         ),
     ];
     for (workflow, sets, measured) in scenes {

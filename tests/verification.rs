@@ -328,3 +328,75 @@ fn kh_2d_mode_grows() {
         assert!(gain > 3.0, "{s}: the mode must grow: x{gain}");
     }
 }
+
+/// Mean peak pressure of the target's particles 0.5-2.5 mm deep, per
+/// column of the lattice (spacing 0.1 mm) from the axis: columns 0 and 1,
+/// and columns 3-7 together (the bulk).
+fn plate_columns(dir: &std::path::Path) -> (f64, f64, f64) {
+    let (first, last) = (snapshot(dir, 0), snapshot(dir, 1));
+    let (r, z) = (column(&first, "Coordinates", 0), column(&first, "Coordinates", 1));
+    let body = first.u32_field("BodyID").expect("body ids");
+    let peak = f64s(&last, "PeakPressure");
+    let spacing = 1e-4;
+    let mean = |cols: std::ops::RangeInclusive<i64>| {
+        let v: Vec<f64> = (0..peak.len())
+            .filter(|&i| body[i] == 1 && (-2.5e-3..-0.5e-3).contains(&z[i]))
+            .filter(|&i| cols.contains(&((r[i] / spacing).floor() as i64)))
+            .map(|i| peak[i])
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    (mean(0..=0), mean(1..=1), mean(3..=7))
+}
+
+/// A planar shock across the rings: beyond two spacings of the axis every
+/// column peaks at the Hugoniot pressure (measured +0.11 % DISPH, +5.8 %
+/// SSPH with continuity density, +7.8 % with summed density: the peak
+/// includes the overshoot behind the front; bounds 0.4 %, 6.5 %, 8.5 %). The
+/// two columns next to the axis peak higher, the axis artefact
+/// (docs/engine.md): the ring volume elements m_j/η_j sum to 0.80 of the
+/// kernel's weight on the axis column and 0.95 on the next, so the pressure
+/// gradient along z is felt that much weaker there and the columns lag and
+/// compress further. Measured ratios to the bulk, axis and next column:
+/// 1.069 and 1.065 (DISPH), 1.051 and 1.105 (continuity), 1.328 and 1.106
+/// (summed); the bounds sit 0.02 above them.
+#[test]
+fn plate_impact_rz_peaks_at_the_hugoniot_pressure_off_the_axis() {
+    let al = Eos::Tillotson(common::aluminium());
+    let exact = planar_hugoniot(&al, 2700.0, 1000.0)
+        .expect("the Hugoniot exists")
+        .pressure;
+    let variants: [(&str, &[&str], f64, [f64; 2]); 3] = [
+        ("disph", &["simulation.scheme=disph"], 0.004, [1.09, 1.085]),
+        (
+            "ssph, continuity density",
+            &["simulation.scheme=ssph", "simulation.scheme.density=continuity"],
+            0.065,
+            [1.07, 1.125],
+        ),
+        (
+            "ssph, summed density",
+            &["simulation.scheme=ssph"],
+            0.085,
+            [1.35, 1.125],
+        ),
+    ];
+    for (name, sets, bulk_bound, axis_bounds) in variants {
+        let (_t, dir) = run("workflows/verification/plate_impact_rz.ej", sets, &[]);
+        let (axis, next, bulk) = plate_columns(&dir);
+        println!(
+            "plate_impact_rz {name}: bulk {:.2} GPa vs {:.2} ({:+.2}%), axis column x{:.3}, next x{:.3}",
+            bulk / 1e9,
+            exact / 1e9,
+            100.0 * (bulk / exact - 1.0),
+            axis / bulk,
+            next / bulk
+        );
+        assert!(
+            (bulk / exact - 1.0).abs() < bulk_bound,
+            "{name}: bulk {bulk} vs {exact}"
+        );
+        assert!(axis / bulk < axis_bounds[0], "{name}: axis column {axis} vs {bulk}");
+        assert!(next / bulk < axis_bounds[1], "{name}: next column {next} vs {bulk}");
+    }
+}

@@ -389,18 +389,9 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
     Ok(sim)
 }
 
-fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
-    workflow: &Workflow,
-    options: &RunOptions,
-    scheme: S,
-    plan: &Plan,
-) -> Result<RunSummary, RunError> {
-    let c = &workflow.config;
-    let wall = Instant::now();
-    let comm = &options.comm;
-    let space = space::<D>(c);
-    let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
-    let settings = Settings {
+/// The engine's settings for the configuration.
+fn settings<const D: usize, K: Kernel<D>>(c: &Config) -> Settings<D> {
+    Settings {
         cfl: c.run.cfl,
         smoothing: Smoothing {
             eta: c.kernel.eta(D),
@@ -413,7 +404,21 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
             crate::config::Geometry::Cartesian => Geometry::Cartesian,
             crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(SmoothedRadius::new::<D, K>()),
         },
-    };
+    }
+}
+
+fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
+    workflow: &Workflow,
+    options: &RunOptions,
+    scheme: S,
+    plan: &Plan,
+) -> Result<RunSummary, RunError> {
+    let c = &workflow.config;
+    let wall = Instant::now();
+    let comm = &options.comm;
+    let space = space::<D>(c);
+    let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
+    let settings = settings::<D, K>(c);
     let (_output_lock, mut store) = take_directories(workflow, options, plan)?;
     let dir = &plan.output_dir;
     let write = |sim: &mut Simulation<D, K, S>, index: u64| -> Result<(), RunError> {
@@ -956,3 +961,6 @@ fn clear_foreign_checkpoints(dir: &std::path::Path, config: &Config, force: bool
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests;

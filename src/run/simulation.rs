@@ -479,7 +479,10 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// that: the time-step limits follow the rates of the step before, and
     /// a particle whose expansion sets in within one step (a lone particle
     /// of the spray hit by another) outruns them. Either way the step
-    /// covers `dt` and counts once, so output times and counters are kept.
+    /// covers `dt` and counts once (in `retried_steps` too, however many
+    /// tries it took), so output times and counters are kept. A step that
+    /// fails every try reports itself: the step counter is the step's, the
+    /// time is where its last try failed.
     pub fn advance(&mut self, dt: f64) -> Result<(), Failure> {
         self.sort_if_needed();
         self.start
@@ -489,24 +492,24 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         while outcome.is_err() && substeps < RETRY_SUBSTEPS * RETRY_SUBSTEPS {
             substeps *= RETRY_SUBSTEPS;
             self.restore_start();
-            self.clamps.retried_steps += 1;
             let sub = dt / substeps as f64;
             outcome = (0..substeps).try_for_each(|_| self.kick_drift_kick(sub));
         }
+        if substeps > 1 {
+            self.clamps.retried_steps += 1;
+        }
+        self.step = self.start.step + 1;
         if outcome.is_ok() {
             self.time = self.start.time + dt;
-            self.step = self.start.step + 1;
         }
         outcome
     }
 
     /// Puts back the state saved at the start of the step.
     fn restore_start(&mut self) {
-        let retried = self.clamps.retried_steps;
         let b = &self.start;
         self.state.copy_from(&b.state);
         (self.time, self.step, self.moved_since_sort, self.clamps) = (b.time, b.step, b.moved, b.clamps);
-        self.clamps.retried_steps = retried;
     }
 
     /// One kick–drift–kick step of length `dt`.

@@ -74,10 +74,10 @@ pub fn parse_value(tokens: &[Token], source: SourceId, len: usize, diags: &mut D
     let v = p.value()?;
     if let Some(t) = p.tokens.get(p.pos) {
         let span = t.span.to(p.tokens.last().expect("non-empty").span);
-        p.error(
-            Diagnostic::error(span, "unexpected text after the value")
-                .with_hint("an override sets one value, e.g. `run.end_time=0.1`"),
-        );
+        p.error(Diagnostic::error(span, "unexpected text after the value").with_hint(
+            "an override sets one value, e.g. `run.end_time=0.1`; a block's settings take one \
+                     override each, e.g. `simulation.scheme=ssph` then `simulation.scheme.density=continuity`",
+        ));
     }
     Some(v)
 }
