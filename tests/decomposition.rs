@@ -12,7 +12,6 @@ use ejecta::eos::Eos;
 use ejecta::kernel::{Kernel, WendlandC2};
 use ejecta::parallel::decomposition::balance;
 use ejecta::sph::density::{self, Smoothing};
-use ejecta::sph::geometry::Geometry;
 use ejecta::sph::particles::{Derived, State};
 use ejecta::sph::viscosity::Viscosity;
 use ejecta::sph::{force, Disph, Scheme, Ssph};
@@ -29,7 +28,6 @@ fn derived<S: Scheme>(s: &State<2>, scheme: &S, eos: &[Eos]) -> Derived<2> {
     d.vel.copy_from_slice(&s.vel);
     d.u.copy_from_slice(&s.u);
     d.rho.copy_from_slice(&s.rho);
-    Geometry::Cartesian.rings(s, &mut d);
     scheme.weights(s, &mut d, eos);
     for (r, &h) in d.search_radius.iter_mut().zip(&s.h) {
         *r = SKIN * <K as Kernel<2>>::support(h);
@@ -59,7 +57,7 @@ impl<S: Scheme> Passes<'_, S> {
         let mut tree = Tree::build(&s.pos);
         tree.refresh(&s.pos, &d.search_radius);
         let nb = tree.neighbours(space, &s.pos, &d.search_radius);
-        density::pass::<2, K>(space, &nb, s, d, self.set, false, active.clone())
+        density::pass::<2, K>(space, &nb, s, d, self.set, None, active.clone())
             .expect("no failure")
             .expect("the lists are long enough");
         receive(s, d);
@@ -75,7 +73,7 @@ impl<S: Scheme> Passes<'_, S> {
         for i in 0..s.len() {
             d.av_limiter[i] = av.limiter(d.div_v[i], d.curl_v[i], d.sound_speed[i], s.h[i]);
         }
-        force::pass::<2, K>(space, &nb, s, d, av, scheme.evolves_density(), active);
+        force::pass::<2, K>(space, &nb, s, d, av, scheme.evolves_density(), None, active);
     }
 }
 

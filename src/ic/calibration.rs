@@ -13,40 +13,55 @@
 //! are calibrated; a gas has no reference state to hold.
 
 use super::lattice;
-use crate::config::{Body, Config, Lattice, Thermal};
+use crate::config::{Body, Config, Geometry, Lattice, Thermal};
 use crate::eos::{Eos, EquationOfState};
 use crate::kernel::Kernel;
+use crate::sph::geometry::RingKernel;
 use crate::sph::particles::State;
 
 /// Fixed-point iterations of h against the calibrated mass.
 const H_ITERATIONS: usize = 8;
 
-/// Whether the scene has a condensed body whose summed density needs
-/// calibrating.
+/// Whether the scene has a body whose summed density needs calibrating:
+/// a condensed one, or any in (r, z), whose rings sum too high next to the
+/// axis in every scheme (`sph::geometry`).
 pub fn applies(config: &Config) -> bool {
-    config.bodies.iter().any(|b| is_condensed(config, b))
+    config.bodies.iter().any(|b| is_calibrated(config, b))
 }
 
 fn is_condensed(config: &Config, body: &Body) -> bool {
     config.materials[body.material].eos.cold_energy_scale().is_some()
 }
 
-/// Σ_j V_site W(|x_j|, h) over the infinite lattice, at the
-/// self-consistent h = η (V_site / ratio)^(1/D) that the density pass
-/// settles on once masses are ρ V_site / ratio.
-pub fn bulk_density_ratio<const D: usize, K: Kernel<D>>(lattice: &Lattice, eta: f64) -> f64 {
-    let volume = lattice.site_volume(D);
-    let mut ratio = 1.0;
-    for _ in 0..H_ITERATIONS {
-        let h = eta * (volume / ratio).powf(1.0 / D as f64);
-        ratio = volume * lattice_sum::<D, K>(lattice, h);
-    }
-    ratio
+fn is_calibrated(config: &Config, body: &Body) -> bool {
+    config.geometry == Geometry::Axisymmetric || is_condensed(config, body)
 }
 
-/// Σ_j W(|x_j|, h) over the lattice sites x_j around a site at the origin.
-fn lattice_sum<const D: usize, K: Kernel<D>>(lattice: &Lattice, h: f64) -> f64 {
-    let reach = K::support(h) + 2.0 * lattice.spacing.iter().copied().fold(0.0, f64::max);
+/// Σ_j V_site W(|x_j|, h) over the infinite lattice, at the
+/// self-consistent h = η (V_site / ratio)^(1/D) that the density pass
+/// settles on once masses are ρ V_site / ratio. With `rings` the sum is
+/// that of the rings far from the axis, the line kernel W̄, at the h the
+/// planar sum settles on (h follows the planar sum there).
+pub fn bulk_density_ratio<const D: usize, K: Kernel<D>>(lattice: &Lattice, eta: f64, rings: Option<&RingKernel>) -> f64 {
+    let volume = lattice.site_volume(D);
+    let (mut ratio, mut h) = (1.0, 0.0);
+    for _ in 0..H_ITERATIONS {
+        h = eta * (volume / ratio).powf(1.0 / D as f64);
+        ratio = volume * lattice_sum::<D>(lattice, K::support(h), |r| K::w(r, h));
+    }
+    match rings {
+        None => ratio,
+        Some(k) => {
+            let support = k.gamma() * h;
+            volume * lattice_sum::<D>(lattice, support, |r| k.line(r, support))
+        }
+    }
+}
+
+/// Σ_j w(|x_j|) over the lattice sites x_j around a site at the origin,
+/// for a kernel `w` of support `support`.
+fn lattice_sum<const D: usize>(lattice: &Lattice, support: f64, w: impl Fn(f64) -> f64) -> f64 {
+    let reach = support + 2.0 * lattice.spacing.iter().copied().fold(0.0, f64::max);
     let mut sum = 0.0;
     lattice::sites::<D>(
         lattice.kind,
@@ -55,22 +70,22 @@ fn lattice_sum<const D: usize, K: Kernel<D>>(lattice: &Lattice, h: f64) -> f64 {
         &[-reach; D],
         &[reach; D],
         |x| {
-            sum += K::w(x.iter().map(|c| c * c).sum::<f64>().sqrt(), h);
+            sum += w(x.iter().map(|c| c * c).sum::<f64>().sqrt());
         },
     );
     sum
 }
 
-/// Divides the mass of every condensed body's particles by its bulk
+/// Divides the mass of every calibrated body's particles by its bulk
 /// density ratio, so that the bulk sums to the body's given density.
-pub fn scale_masses<const D: usize, K: Kernel<D>>(config: &Config, s: &mut State<D>) {
+pub fn scale_masses<const D: usize, K: Kernel<D>>(config: &Config, s: &mut State<D>, rings: Option<&RingKernel>) {
     let eta = config.kernel.eta(D);
     let ratio: Vec<f64> = config
         .bodies
         .iter()
         .map(|b| {
-            if is_condensed(config, b) {
-                bulk_density_ratio::<D, K>(&b.lattice, eta)
+            if is_calibrated(config, b) {
+                bulk_density_ratio::<D, K>(&b.lattice, eta, rings)
             } else {
                 1.0
             }
@@ -81,11 +96,13 @@ pub fn scale_masses<const D: usize, K: Kernel<D>>(config: &Config, s: &mut State
     }
 }
 
-/// The density and pressure each particle's body gives at its site, and
-/// whether it is condensed matter (`Simulation::equilibrate` holds those).
+/// The density and pressure each particle's body gives at its site,
+/// whether its mass is calibrated and whether it is condensed matter
+/// (`Simulation::equilibrate` holds those).
 pub struct Given {
     pub rho: Vec<f64>,
     pub pressure: Vec<f64>,
+    pub calibrated: Vec<bool>,
     pub condensed: Vec<bool>,
 }
 
@@ -97,6 +114,7 @@ pub fn given_state<const D: usize>(config: &Config, s: &State<D>, eos: &[Eos]) -
     let mut g = Given {
         rho: Vec::with_capacity(n),
         pressure: Vec::with_capacity(n),
+        calibrated: Vec::with_capacity(n),
         condensed: Vec::with_capacity(n),
     };
     for i in 0..n {
@@ -109,6 +127,7 @@ pub fn given_state<const D: usize>(config: &Config, s: &State<D>, eos: &[Eos]) -
         };
         g.rho.push(rho);
         g.pressure.push(p);
+        g.calibrated.push(is_calibrated(config, body));
         g.condensed.push(is_condensed(config, body));
     }
     g
@@ -129,10 +148,10 @@ mod tests {
 
     #[test]
     fn lattice_sums_exceed_one_by_the_kernels_discretisation_error() {
-        let r2 = bulk_density_ratio::<2, WendlandC2>(&lattice(LatticeKind::Cubic, 2), 1.3);
-        let r3 = bulk_density_ratio::<3, WendlandC2>(&lattice(LatticeKind::Cubic, 3), 1.3);
-        let c2 = bulk_density_ratio::<2, CubicSpline>(&lattice(LatticeKind::Cubic, 2), 1.3);
-        let hex = bulk_density_ratio::<2, WendlandC2>(&lattice(LatticeKind::Hcp, 2), 1.3);
+        let r2 = bulk_density_ratio::<2, WendlandC2>(&lattice(LatticeKind::Cubic, 2), 1.3, None);
+        let r3 = bulk_density_ratio::<3, WendlandC2>(&lattice(LatticeKind::Cubic, 3), 1.3, None);
+        let c2 = bulk_density_ratio::<2, CubicSpline>(&lattice(LatticeKind::Cubic, 2), 1.3, None);
+        let hex = bulk_density_ratio::<2, WendlandC2>(&lattice(LatticeKind::Hcp, 2), 1.3, None);
         // The Wendland C2 self-contribution makes every lattice sum exceed 1
         // (Dehnen & Aly 2012); the cubic spline is close to exact.
         assert!((1.01..1.02).contains(&r2), "{r2}");
@@ -144,7 +163,7 @@ mod tests {
             kind: LatticeKind::Cubic,
             spacing: vec![0.37; 2],
         };
-        let rc = bulk_density_ratio::<2, WendlandC2>(&coarse, 1.3);
+        let rc = bulk_density_ratio::<2, WendlandC2>(&coarse, 1.3, None);
         assert!((rc - r2).abs() < 1e-12 * r2, "{rc} {r2}");
     }
 }

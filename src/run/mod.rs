@@ -18,7 +18,7 @@ use crate::io::error::Action;
 use crate::io::IoError;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};
 use crate::sph::density::Smoothing;
-use crate::sph::geometry::{Geometry, SmoothedRadius};
+use crate::sph::geometry::{Geometry, RingKernel};
 use crate::sph::{Disph, Failure, Scheme, Ssph};
 use crate::tree::Space;
 use crate::workflow::Workflow;
@@ -369,9 +369,11 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
     let h_max = comm.max_f64(state.h.iter().copied().fold(0.0, f64::max));
     c.check_support_fits(h_max, K::GAMMA)
         .map_err(|e| RunError::Invalid(format!("error: workflow `{}`: {e}\n", c.name)))?;
-    let calibrate = !scheme.evolves_density() && ic::calibration::applies(c);
+    // Rings are calibrated in every scheme (`ic::calibration`).
+    let rings = settings.geometry.rings();
+    let calibrate = (!scheme.evolves_density() || rings.is_some()) && ic::calibration::applies(c);
     if calibrate {
-        ic::calibration::scale_masses::<D, K>(c, &mut state);
+        ic::calibration::scale_masses::<D, K>(c, &mut state, rings);
     }
     let initial = |f: Failure| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f)));
     let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone()).map_err(initial)?;
@@ -402,7 +404,7 @@ fn settings<const D: usize, K: Kernel<D>>(c: &Config) -> Settings<D> {
         gravity: c.gravity.as_ref().map(|g| std::array::from_fn(|a| g[a])),
         geometry: match c.geometry {
             crate::config::Geometry::Cartesian => Geometry::Cartesian,
-            crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(SmoothedRadius::new::<D, K>()),
+            crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(RingKernel::new(c.kernel.kind)),
         },
     }
 }

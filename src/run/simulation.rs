@@ -163,15 +163,20 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let mut rounds = 0;
         let mut excess = 0.0;
         while rounds < EQUILIBRIUM_ROUNDS {
-            // In (r, z) the smoothed radius follows h one evaluation late, so
-            // the first round evaluates again at the settled h.
             rounds += 1;
             self.reevaluate()?;
             let (s, d) = (&mut self.state, &self.derived);
-            let largest = (&mut s.mass, &d.rho, &given.rho, &given.condensed)
+            // The summed density: the rings' in (r, z), where it is not the
+            // scheme's density when that is evolved.
+            let summed = if self.settings.geometry.rings().is_some() {
+                &d.rho_rings
+            } else {
+                &d.rho
+            };
+            let largest = (&mut s.mass, summed, &given.rho, &given.calibrated)
                 .into_par_iter()
-                .map(|(m, rho, rho_given, condensed)| {
-                    if !*condensed || rho <= rho_given {
+                .map(|(m, rho, rho_given, calibrated)| {
+                    if !*calibrated || rho <= rho_given {
                         return 0.0;
                     }
                     *m *= rho_given / rho;
@@ -335,14 +340,13 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             nb = self.tree.neighbours(&self.space, &s.pos, &d.search_radius);
             let t2 = Instant::now();
             self.timings.neighbours += (t2 - t1).as_secs_f64();
-            let axisymmetric = self.settings.geometry.is_axisymmetric();
             let outcome = density::pass::<D, K>(
                 &self.space,
                 &nb,
                 s,
                 d,
                 self.settings.smoothing,
-                axisymmetric,
+                self.settings.geometry.rings(),
                 0..s.len(),
             )?;
             self.timings.density += t2.elapsed().as_secs_f64();
@@ -362,6 +366,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             d,
             self.settings.viscosity,
             self.scheme.evolves_density(),
+            self.settings.geometry.rings(),
             0..n,
         );
         // Lists are rebuilt at every evaluation: free them now, so they are
@@ -399,14 +404,13 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         Ok(())
     }
 
-    /// Search radii, ring factors and scheme weights of this rank's
+    /// Search radii and scheme weights of this rank's
     /// particles, before the density pass.
     fn prepare_evaluation(&mut self) {
         let (s, d) = (&mut self.state, &mut self.derived);
         for (r, &h) in d.search_radius.iter_mut().zip(&s.h) {
             *r = SKIN * K::support(h);
         }
-        self.settings.geometry.rings(s, d);
         self.scheme.weights(s, d, &self.eos);
     }
 

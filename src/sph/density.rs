@@ -10,6 +10,7 @@
 //! Ω_i = 1 + (h_i / (D ρ̄_i)) ∂ρ̄_i/∂h_i. For SSPH this reduces to the
 //! familiar factor f_i = 1/Ω_i = 1 − c_i.
 
+use super::geometry::RingKernel;
 use super::particles::{Derived, State};
 use super::Failure;
 use crate::kernel::Kernel;
@@ -42,29 +43,30 @@ pub struct Overflow(pub Vec<usize>);
 /// one process; a part's own particles when its halo surrounds them, see
 /// `parallel::decomposition`). On return their `s.h`, `d.rho_sum`,
 /// `d.weight_sum`, `d.grad_h`, `d.div_v` and `d.curl_v` hold the new
-/// values, unless some particles overflowed; the others are untouched.
+/// values (and `d.rho_rings` in axisymmetric runs), unless some particles
+/// overflowed; the others are untouched.
 ///
-/// In axisymmetric runs r̃ depends on h, so the grad-h coefficient is
-/// c_i = (h_i/(D ρ̄_i)) (∂w̄_i/∂h_i − w̄_i ∂ln r̃_i/∂h_i) / Ω_i, and the
-/// divergence is the one consistent with ρ = η/(2π r̃) (`sph::geometry`);
-/// in Cartesian runs ∂ln r̃/∂h = 0.
+/// In axisymmetric runs (`rings`) h follows the planar mass sum η over the
+/// particles and their images, ρ̄ being η there, while the scheme's sums
+/// w̄ are taken with the ring kernel over the rings themselves
+/// (`sph::geometry`): c_i = (h_i/(2 η_i)) (∂w̄_i/∂h_i) / Ω_i, and the
+/// divergence is −(dρ_i/dt)/ρ_i of the ring-summed mass density.
 pub fn pass<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     nb: &Neighbours,
     s: &mut State<D>,
     d: &mut Derived<D>,
     set: Smoothing,
-    axisymmetric: bool,
+    rings: Option<&RingKernel>,
     active: std::ops::Range<usize>,
 ) -> Result<Result<(), Overflow>, Failure> {
     let (pos, mass) = (&s.pos, &s.mass);
     let (w, vel, radius) = (&d.weight, &d.vel, &d.search_radius);
-    let (ring_dh, hoop) = (&d.ring_dh, &d.hoop);
     // SSPH's weights are the masses: the weighted sums are the mass sums.
     let masses = w == mass;
     let outputs = (
         &mut s.h,
-        &mut d.rho_sum,
+        (&mut d.rho_sum, &mut d.rho_rings),
         &mut d.weight_sum,
         &mut d.grad_h,
         &mut d.div_v,
@@ -77,13 +79,13 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         .enumerate()
         .map_init(
             Local::<D>::default,
-            |local, (i, (h_out, rho_out, sum_out, c_out, div_out, curl_out, count_out))| {
+            |local, (i, (h_out, (rho_out, rings_out), sum_out, c_out, div_out, curl_out, count_out))| {
                 if !active.contains(&i) {
                     return None;
                 }
                 local.gather(space, pos, i, nb.of(i), radius[i]);
                 let mut set = set;
-                if axisymmetric {
+                if rings.is_some() {
                     // A ring that moved away from the axis keeps its small
                     // mass among heavier neighbours, and its mass-based h
                     // shrinks until it has almost none: keep h at least
@@ -100,14 +102,15 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                     Ok(v) => v,
                     Err(e) => return Some(e),
                 };
-                let (sum, dsum) = if masses {
-                    (rho, drho)
-                } else {
-                    weighted_sums::<D, K>(h, w[i], local, |j| w[j])
+                let ring = rings.map(|k| ring_sums(k, i, h, local, pos, (w, mass, vel), masses));
+                let (sum, dsum) = match &ring {
+                    Some(r) => (r.weight, r.weight_dh),
+                    None if masses => (rho, drho),
+                    None => weighted_sums::<D, K>(h, w[i], local, |j| w[j]),
                 };
                 let scale = h / (D as f64 * rho);
                 let omega = 1.0 + scale * drho;
-                let c = scale * (dsum - sum * ring_dh[i]) / omega;
+                let c = scale * dsum / omega;
                 if !(omega.is_finite() && omega > 0.0 && c.is_finite()) {
                     let reason = "the smoothing-length correction is not positive";
                     return Some((
@@ -121,15 +124,16 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                     ));
                 }
                 let (div, curl) = div_curl::<D, K>(i, h, local, vel, mass);
-                let (div, curl) = if axisymmetric {
-                    // (1 − c) for the mass weights: κ/Ω with
-                    // κ = 1 + (h/2) ∂ln r̃/∂h, 3/2 on the axis.
-                    let norm = (1.0 - scale * (drho - rho * ring_dh[i]) / omega) / rho;
-                    (norm * div + hoop[i] * vel[i][0], norm * curl)
-                } else {
-                    let norm = 1.0 / (omega * rho);
-                    (norm * div, norm * curl)
+                let norm = 1.0 / (omega * rho);
+                let div = match &ring {
+                    // dρ/dt = (rate at fixed h) − c_m dη/dt, dη/dt = −div.
+                    Some(r) => {
+                        *rings_out = r.mass;
+                        -(r.rate + scale * r.mass_dh / omega * div) / r.mass
+                    }
+                    None => norm * div,
                 };
+                let curl = norm * curl;
                 (*h_out, *rho_out, *sum_out, *c_out, *div_out, *curl_out) = (h, rho, sum, c, div, curl);
                 let support = K::support(h);
                 *count_out = 1 + local.r.iter().filter(|&&r| r < support).count() as u32;
@@ -201,6 +205,65 @@ fn weighted_sums<const D: usize, K: Kernel<D>>(
         }
     }
     (sum, dsum)
+}
+
+/// A ring's sums with the ring kernel at its h: the scheme's w̄ and the
+/// mass density with their h-derivatives, and the mass density's rate of
+/// change at fixed h.
+struct RingSums {
+    weight: f64,
+    weight_dh: f64,
+    mass: f64,
+    mass_dh: f64,
+    rate: f64,
+}
+
+/// Sums over the rings themselves (not their images), own ring included.
+/// `fields` are the weights, masses and predicted velocities.
+fn ring_sums<const D: usize>(
+    k: &RingKernel,
+    i: usize,
+    h: f64,
+    local: &Local<D>,
+    pos: &[[f64; D]],
+    fields: (&[f64], &[f64], &[[f64; D]]),
+    masses: bool,
+) -> RingSums {
+    let (w, m, vel) = fields;
+    let gamma = k.gamma();
+    let support = gamma * h;
+    let ri = pos[i][0];
+    let own = k.sample(0.0, 0.0, ri, ri, support);
+    let mut out = RingSums {
+        weight: 0.0,
+        weight_dh: 0.0,
+        mass: m[i] * own.w,
+        mass_dh: m[i] * own.dsupport * gamma,
+        rate: m[i] * (own.dri + own.drj) * vel[i][0],
+    };
+    if !masses {
+        out.weight = w[i] * own.w;
+        out.weight_dh = w[i] * own.dsupport * gamma;
+    }
+    for (((&j, &image), &r), dx) in local.j.iter().zip(&local.image).zip(&local.r).zip(&local.dx) {
+        if image != 0 || r >= support {
+            continue;
+        }
+        let j = j as usize;
+        let s = k.sample(dx[0], dx[1], ri, pos[j][0], support);
+        out.mass += m[j] * s.w;
+        out.mass_dh += m[j] * s.dsupport * gamma;
+        out.rate += m[j] * (s.dri * vel[i][0] + s.drj * vel[j][0] + s.dzi * (vel[i][1] - vel[j][1]));
+        if !masses {
+            out.weight += w[j] * s.w;
+            out.weight_dh += w[j] * s.dsupport * gamma;
+        }
+    }
+    if masses {
+        out.weight = out.mass;
+        out.weight_dh = out.mass_dh;
+    }
+    out
 }
 
 /// Solves h^D ρ̄(h) = m_i η^D, keeping the support within `radius`; returns

@@ -49,15 +49,13 @@ impl Scheme for Disph {
     }
 
     fn weights<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]) {
-        let (rho, u, ring) = (&d.rho, &d.u, &d.ring);
+        let (rho, u) = (&d.rho, &d.u);
         let alpha = self.alpha;
         d.weight.par_iter_mut().enumerate().for_each(|(i, y)| {
             let m = s.material[i] as usize;
-            // Areal pressure and density in axisymmetric geometry (ring
-            // factor 2π r̃), the pressure and density otherwise.
-            let p = ring[i] * eos[m].pressure(rho[i], u[i]).max(self.floors[m]);
+            let p = eos[m].pressure(rho[i], u[i]).max(self.floors[m]);
             let pa = if alpha == 1.0 { p } else { p.powf(alpha) };
-            *y = pa * s.mass[i] / (ring[i] * rho[i]);
+            *y = pa * s.mass[i] / rho[i];
         });
     }
 

@@ -3,6 +3,7 @@
 //! is evaluated from both sides with the same symmetric expression, so the
 //! forces cancel exactly and sums run in a fixed (Morton) order.
 
+use super::geometry::RingKernel;
 use super::particles::{Derived, State};
 use super::viscosity::Viscosity;
 use crate::kernel::{Factors, Kernel};
@@ -12,7 +13,10 @@ use rayon::prelude::*;
 
 /// Writes `s.acc`, `s.du` and `d.v_signal` (and `s.drho` where density is
 /// evolved) of the particles in `active`, reading their neighbours
-/// wherever they are.
+/// wherever they are. With `rings` (axisymmetric runs) the scheme's terms
+/// come from the ring kernel and the grad-h and viscous terms from the
+/// planar kernel with images, the one h follows.
+#[allow(clippy::too_many_arguments)]
 pub fn pass<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     nb: &Neighbours,
@@ -20,6 +24,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     d: &mut Derived<D>,
     av: Viscosity,
     evolve_density: bool,
+    rings: Option<&RingKernel>,
     active: std::ops::Range<usize>,
 ) {
     let factors: Vec<Factors> = s.h.par_iter().map(|&h| K::factors(h)).collect();
@@ -31,12 +36,11 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         coef: &d.force_coef,
         grad_h: &d.grad_h,
         vel: &d.vel,
-        rho: &d.rho,
-        ring: &d.ring,
+        // The viscosity's density is the one the planar sums see: η for rings.
+        rho: if rings.is_some() { &d.rho_sum } else { &d.rho },
         sound_speed: &d.sound_speed,
         limiter: &d.av_limiter,
     };
-    let (hoop, weight_sum) = (&d.hoop, &d.weight_sum);
     (&mut s.acc, &mut s.du, &mut d.v_signal)
         .into_par_iter()
         .enumerate()
@@ -44,15 +48,10 @@ pub fn pass<const D: usize, K: Kernel<D>>(
             if !active.contains(&i) {
                 return;
             }
-            (*acc, *du, *vsig) = pair_sums::<D, K>(space, i, nb.of(i), &inputs, av);
-            if hoop[i] != 0.0 {
-                // Axisymmetric hoop term (`sph::geometry`): P ΔV / m =
-                // g w̄ w / m in either scheme.
-                let p = &inputs;
-                let f = p.coef[i] * weight_sum[i] * p.weight[i] / p.mass[i] * hoop[i];
-                acc[0] += f;
-                *du -= f * p.vel[i][0];
-            }
+            (*acc, *du, *vsig) = match rings {
+                None => pair_sums::<D, K>(space, i, nb.of(i), &inputs, av),
+                Some(k) => ring_pair_sums::<D, K>(space, k, i, nb.of(i), &inputs, av),
+            };
         });
     if evolve_density {
         // Continuity: dρ/dt = −ρ ∇·v.
@@ -71,9 +70,8 @@ struct Inputs<'a, const D: usize> {
     coef: &'a [f64],
     grad_h: &'a [f64],
     vel: &'a [[f64; D]],
+    /// Density in the viscosity.
     rho: &'a [f64],
-    /// Ring factor: ρ · ring is the density the planar sums see.
-    ring: &'a [f64],
     sound_speed: &'a [f64],
     limiter: &'a [f64],
 }
@@ -87,7 +85,7 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
     av: Viscosity,
 ) -> ([f64; D], f64, f64) {
     let (pos, mass, w, g, vel, corr) = (p.pos, p.mass, p.weight, p.coef, p.vel, p.grad_h);
-    let (rho, c, lim) = (p.rho, p.sound_speed, p.limiter);
+    let c = p.sound_speed;
     let fi = p.factors[i];
     let support_i = fi.support;
     let mut acc = [0.0; D];
@@ -125,9 +123,7 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
             let wij = vdotr / r;
             let vsig = av.signal(c[i], c[j], wij);
             vsig_max = vsig_max.max(vsig);
-            let rho_ij = 0.5 * (rho[i] * p.ring[i] + rho[j] * p.ring[j]);
-            let pi = av.pi(vsig, wij, rho_ij, 0.5 * (lim[i] + lim[j]));
-            visc = mass[j] * pi * 0.5 * (gi + gj);
+            visc = viscous_term(p, av, (i, j), (vsig, wij), (gi, gj));
             du_visc += 0.5 * visc * vdotr;
         } else {
             vsig_max = vsig_max.max(c[i] + c[j]);
@@ -139,4 +135,98 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
     }
     let du = w[i] / mass[i] * du_pressure + du_visc;
     (acc, du, vsig_max)
+}
+
+/// m_j Π_ij ∇̄W/r for an approaching pair with signal velocity and
+/// approach speed `(vsig, wij)` and kernel gradients `(gi, gj)` (∇W/r at
+/// h_i and h_j).
+#[inline]
+fn viscous_term<const D: usize>(
+    p: &Inputs<D>,
+    av: Viscosity,
+    (i, j): (usize, usize),
+    (vsig, wij): (f64, f64),
+    (gi, gj): (f64, f64),
+) -> f64 {
+    let rho_ij = 0.5 * (p.rho[i] + p.rho[j]);
+    let pi = av.pi(vsig, wij, rho_ij, 0.5 * (p.limiter[i] + p.limiter[j]));
+    p.mass[j] * pi * 0.5 * (gi + gj)
+}
+
+/// `pair_sums` for rings (`sph::geometry`). From the Lagrangian with the
+/// ring-kernel sums w̄_i and h set by the planar η_i, the force on i is
+///   m_i a_i = −Σ_j [w_i g_i w_j ∇_i K_ij(h_i) + w_j g_j w_i ∇_i K_ji(h_j)]
+///             − w_i² g_i ∇_i K_ii(h_i)
+///             + Σ_j [w_i g_i c_i m_j ∇_i W_ij(h_i) + w_j g_j c_j m_i ∇_i W_ij(h_j)],
+/// the first sum over the rings, the last over rings and images, and
+/// m_i du_i/dt = w_i g_i dw̄_i/dt, so energy is conserved exactly.
+#[inline]
+fn ring_pair_sums<const D: usize, K: Kernel<D>>(
+    space: &Space<D>,
+    k: &RingKernel,
+    i: usize,
+    nbrs: &[u32],
+    p: &Inputs<D>,
+    av: Viscosity,
+) -> ([f64; D], f64, f64) {
+    let (pos, mass, w, g, vel, corr) = (p.pos, p.mass, p.weight, p.coef, p.vel, p.grad_h);
+    let c = p.sound_speed;
+    let fi = p.factors[i];
+    let ri = pos[i][0];
+    let own = w[i] * g[i];
+    // The ring's own term: K_ii depends on r_i.
+    let s0 = k.sample(0.0, 0.0, ri, ri, fi.support);
+    let self_r = own * w[i] * (s0.dri + s0.drj);
+    let mut force = [0.0; D];
+    let mut acc_visc = [0.0; D];
+    force[0] = -self_r;
+    let mut dw_dt = w[i] * (s0.dri + s0.drj) * vel[i][0];
+    let mut du_visc = 0.0;
+    let mut vsig_max = 2.0 * c[i];
+    for &e in nbrs {
+        let (j, image) = entry(e);
+        let dx = space.separation(&pos[i], &space.image(&pos[j], image));
+        let r2 = dot(&dx, &dx);
+        let fj = &p.factors[j];
+        if r2 == 0.0 || (r2 >= fi.support * fi.support && r2 >= fj.support * fj.support) {
+            continue;
+        }
+        let r = r2.sqrt();
+        let gi = K::dw_dr_with(r, &fi) / r;
+        let gj = K::dw_dr_with(r, fj) / r;
+        let vj = Space::<D>::image_vector(&vel[j], image);
+        let mut dv = [0.0; D];
+        for a in 0..D {
+            dv[a] = vel[i][a] - vj[a];
+        }
+        let vdotr = dot(&dv, &dx);
+        // Grad-h terms, along the planar separation.
+        let ch = own * corr[i] * mass[j] * gi + w[j] * g[j] * corr[j] * mass[i] * gj;
+        dw_dt -= corr[i] * mass[j] * gi * vdotr;
+        let mut visc = 0.0;
+        if vdotr < 0.0 {
+            let wij = vdotr / r;
+            let vsig = av.signal(c[i], c[j], wij);
+            vsig_max = vsig_max.max(vsig);
+            visc = viscous_term(p, av, (i, j), (vsig, wij), (gi, gj));
+            du_visc += 0.5 * visc * vdotr;
+        } else {
+            vsig_max = vsig_max.max(c[i] + c[j]);
+        }
+        for a in 0..D {
+            force[a] += ch * dx[a];
+            acc_visc[a] -= visc * dx[a];
+        }
+        if image == 0 {
+            let rj = pos[j][0];
+            let si = k.sample(dx[0], dx[1], ri, rj, fi.support);
+            let sj = k.sample(dx[0], dx[1], ri, rj, fj.support);
+            let (a, b) = (own * w[j], w[j] * g[j] * w[i]);
+            force[0] -= a * si.dri + b * sj.dri;
+            force[1] -= a * si.dzi + b * sj.dzi;
+            dw_dt += w[j] * (si.dri * vel[i][0] + si.drj * vel[j][0] + si.dzi * dv[1]);
+        }
+    }
+    let acc = std::array::from_fn(|a| force[a] / mass[i] + acc_visc[a]);
+    (acc, own * dw_dt / mass[i] + du_visc, vsig_max)
 }

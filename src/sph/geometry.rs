@@ -1,173 +1,341 @@
-//! What the planar kernel sums mean. In Cartesian geometry nothing changes.
-//! In axisymmetric (r, z) geometry each particle is a ring of mass m_i, and
-//! the planar sums over the particles and their mirror images across the
-//! axis give the areal density η_i = Σ_j m_j W_ij ≈ 2π r ρ. Within a support
-//! of the axis the images make that sum the kernel average of 2π|r|ρ, so
-//! the density is ρ_i = η_i / (2π r̃_i) with the kernel-smoothed radius
-//!   r̃(r, h) = ∫ |r'| W̃(r − r', h) dr',
-//! W̃ being the kernel's marginal along z; r̃ = r beyond the support. This
-//! is the axis correction of García-Senz, Relaño, Cabezón & Bravo (2009,
-//! MNRAS 392, 346), here in closed form for any kernel.
+//! What the kernel sums mean. In Cartesian geometry nothing changes. In
+//! axisymmetric (r, z) geometry each particle is a ring of mass m_i, and
+//! the scheme's sums are those of 3D SPH over whole rings: the 3D kernel
+//! averaged over the azimuth of ring j,
+//!   K(x_i, x_j; H) = (1/2π) ∮ W₃(|x_i − x_j(φ)|, H) dφ,
+//! with |x_i − x_j(φ)|² = d² + 4 r_i r_j sin²(φ/2), d the separation in
+//! the (r, z) plane (Omang, Børve & Trulsen 2006, J. Comput. Phys. 213,
+//! 391). So K = H⁻³ F(d/H, r_i r_j/H²), tabulated once per kernel, and
+//! ρ_i = Σ_j m_j K_ij is the density of the rings with no mirror images
+//! and no correction near the axis: a ring that straddles the axis is
+//! simply one whose azimuthal average covers it. The support is that of
+//! the planar kernel, H = γ h, so the neighbour search is unchanged.
 //!
-//! Deriving the equations of motion from the Lagrangian with this density
-//! gives the planar equations for the ring masses with η for the density
-//! and Π = 2π r̃ P for the pressure (the scheme's weights and coefficients
-//! absorb the ring factor 2π r̃), plus a hoop term along r:
-//!   a_r += (P_i ΔV_i / m_i) r̃'_i / r̃_i,   du_i/dt −= (P_i ΔV_i / m_i) r̃'_i v_r,i / r̃_i,
-//! with r̃' = ∂r̃/∂r, which vanishes on the axis, so the hoop terms stay
-//! regular there. h follows η as in planar SPH (held above 0.8 of the
-//! number-density h, `sph::density`); because r̃ also depends on
-//! h, the grad-h coefficient carries ∂ln r̃/∂h (`sph::density`): each
-//! particle's own planar term is scaled by κ_i = 1 + (h_i/2) ∂ln r̃_i/∂h_i
-//! (3/2 on the axis, 1 beyond a support), and the divergence consistent
-//! with ρ = η/(2π r̃) is
-//!   ∇·v_i = κ_i ∇_(r,z)·v + r̃'_i v_r,i / r̃_i,
-//! which gives 3a on the axis for the homologous flow v = a x.
+//! The equations of motion follow from the Lagrangian with this density
+//! (`sph::force`): K depends on r_i and r_j, not only on their difference,
+//! so ∇_i K_ij ≠ −∇_j K_ij along r, and a ring's own term m_i K_ii depends
+//! on its radius. Those two give the hoop stress; z-momentum stays exact
+//! because K depends on z_i − z_j only. h follows the planar mass sum
+//! η_i = Σ_j m_j W_ij over the particles and their images across the axis,
+//! which keeps h of the order of the ring's cross-section (`sph::density`).
 
-use super::particles::{Derived, State};
-use crate::kernel::Kernel;
-use rayon::prelude::*;
+use crate::kernel::{Kernel, KernelKind};
+use crate::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};
 use std::f64::consts::PI;
 
 /// The geometry as the engine uses it.
 #[derive(Clone, Debug)]
 pub enum Geometry {
     Cartesian,
-    Axisymmetric(SmoothedRadius),
+    Axisymmetric(RingKernel),
 }
 
 impl Geometry {
-    pub fn is_axisymmetric(&self) -> bool {
-        matches!(self, Geometry::Axisymmetric(_))
-    }
-
-    /// Sets `d.ring` (2π r̃, or 1), `d.ring_dh` (∂ln r̃/∂h, or 0) and
-    /// `d.hoop` (r̃'/r̃, or 0) at the current positions and smoothing lengths.
-    pub fn rings<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>) {
+    /// The ring kernel of axisymmetric runs.
+    pub fn rings(&self) -> Option<&RingKernel> {
         match self {
-            Geometry::Cartesian => {
-                d.ring.fill(1.0);
-                d.ring_dh.fill(0.0);
-                d.hoop.fill(0.0);
-            }
-            Geometry::Axisymmetric(table) => {
-                (&mut d.ring, &mut d.ring_dh, &mut d.hoop, (&s.pos, &s.h))
-                    .into_par_iter()
-                    .for_each(|(ring, ring_dh, hoop, (x, &h))| {
-                        let (rt, slope) = table.at(x[0], h);
-                        *ring = 2.0 * PI * rt;
-                        // h ∂r̃/∂h = r̃ − r r̃'.
-                        *ring_dh = (rt - x[0] * slope) / (h * rt);
-                        *hoop = slope / rt;
-                    });
-            }
+            Geometry::Cartesian => None,
+            Geometry::Axisymmetric(k) => Some(k),
         }
     }
 }
 
-/// r̃(r, h) = h S(r/h) and its slope S'(r/h), tabulated once per kernel.
+/// K and its derivatives for one pair at one support H.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RingSample {
+    pub w: f64,
+    /// ∂K/∂r_i, ∂K/∂r_j and ∂K/∂z_i (= −∂K/∂z_j).
+    pub dri: f64,
+    pub drj: f64,
+    pub dzi: f64,
+    /// ∂K/∂H.
+    pub dsupport: f64,
+}
+
+/// F(δ, σ²) with δ = d/H and σ = √(r_i r_j)/H, with ∂F/∂δ and ∂F/∂(σ²),
+/// on a grid in δ ∈ [0, 1] and ξ = σ/(1 + σ) ∈ [0, 1]. The stored values
+/// are scaled to stay finite at ξ = 1 (σ → ∞, where F → W̄(δ)/(2πσ), W̄
+/// being the 3D kernel integrated along a line): F and ∂F/∂δ by
+/// (1 + 2πσ), ∂F/∂(σ²) by (1 + 2πσ)(1 + σ)².
 #[derive(Clone, Debug)]
-pub struct SmoothedRadius {
-    /// Support in units of h.
+pub struct RingKernel {
+    /// Support in units of h, as for the planar kernel.
     gamma: f64,
-    step: f64,
-    s: Vec<f64>,
-    slope: Vec<f64>,
+    /// Interleaved (F, ∂F/∂δ, ∂F/∂q), δ fastest.
+    table: Vec<[f64; 3]>,
 }
 
-const TABLE: usize = 1024;
-const QUADRATURE: usize = 2048;
+const NODES_D: usize = 257;
+const NODES_X: usize = 257;
+/// Gauss–Legendre points per panel and panels over the azimuth.
+const POINTS: usize = 8;
+const PANELS: usize = 24;
 
-impl SmoothedRadius {
-    /// For the 2D kernel `K` (axisymmetric runs are 2D: `D` is 2).
-    pub fn new<const D: usize, K: Kernel<D>>() -> Self {
-        debug_assert_eq!(D, 2, "axisymmetric geometry is two-dimensional");
-        let gamma = K::support(1.0);
-        // Marginal W̃(x) = ∫ W(√(x² + z²)) dz on midpoints of [−γ, γ].
-        let dx = 2.0 * gamma / QUADRATURE as f64;
-        let xs: Vec<f64> = (0..QUADRATURE).map(|k| -gamma + (k as f64 + 0.5) * dx).collect();
-        let marginal: Vec<f64> = xs
-            .iter()
-            .map(|&x| {
-                (0..QUADRATURE)
-                    .map(|k| {
-                        let z = -gamma + (k as f64 + 0.5) * dx;
-                        K::w((x * x + z * z).sqrt(), 1.0)
-                    })
-                    .sum::<f64>()
-                    * dx
-            })
-            .collect();
-        // Normalise the quadrature so that ∫ W̃ = 1 exactly.
-        let total: f64 = marginal.iter().sum::<f64>() * dx;
-        let step = gamma / (TABLE - 1) as f64;
-        let (mut s, mut slope) = (Vec::with_capacity(TABLE), Vec::with_capacity(TABLE));
-        for k in 0..TABLE {
-            let zeta = k as f64 * step;
-            let (mut a, mut b) = (0.0, 0.0);
-            for (&x, &w) in xs.iter().zip(&marginal) {
-                a += (zeta - x).abs() * w;
-                b += (zeta - x).signum() * w;
+impl RingKernel {
+    /// The ring kernel built from the 3D form of `kind`, with the support
+    /// of its 2D form (axisymmetric runs are two-dimensional).
+    pub fn new(kind: KernelKind) -> Self {
+        fn of<K: Kernel<2> + Kernel<3>>() -> RingKernel {
+            RingKernel::build(<K as Kernel<2>>::GAMMA, <K as Kernel<3>>::NORM, <K as Kernel<3>>::shape)
+        }
+        match kind {
+            KernelKind::CubicSpline => of::<CubicSpline>(),
+            KernelKind::QuinticSpline => of::<QuinticSpline>(),
+            KernelKind::WendlandC2 => of::<WendlandC2>(),
+            KernelKind::WendlandC4 => of::<WendlandC4>(),
+            KernelKind::WendlandC6 => of::<WendlandC6>(),
+        }
+    }
+
+    fn build(gamma: f64, norm: f64, shape: fn(f64) -> (f64, f64)) -> Self {
+        let (xs, ws) = gauss_legendre(POINTS);
+        let mut table = Vec::with_capacity(NODES_D * NODES_X);
+        for kx in 0..NODES_X {
+            let xi = kx as f64 / (NODES_X - 1) as f64;
+            for kd in 0..NODES_D {
+                let delta = kd as f64 / (NODES_D - 1) as f64;
+                let node = if kx == NODES_X - 1 {
+                    line_limit(delta, norm, shape, &xs, &ws)
+                } else {
+                    let sigma = xi / (1.0 - xi);
+                    let [f, fd, fq] = azimuthal_average(delta, sigma * sigma, norm, shape, &xs, &ws);
+                    let s = 1.0 + 2.0 * PI * sigma;
+                    [f * s, fd * s, fq * s * (1.0 + sigma).powi(2)]
+                };
+                table.push(node);
             }
-            s.push(a * dx / total);
-            slope.push(b * dx / total);
         }
-        // Beyond the support r̃ = r: pin the last entry to it.
-        s[TABLE - 1] = gamma;
-        slope[TABLE - 1] = 1.0;
-        SmoothedRadius { gamma, step, s, slope }
+        RingKernel { gamma, table }
     }
 
-    /// (r̃, ∂r̃/∂r) at radius `r` ≥ 0 for smoothing length `h`.
-    #[inline]
-    pub fn at(&self, r: f64, h: f64) -> (f64, f64) {
-        let zeta = r / h;
-        if zeta >= self.gamma {
-            return (r, 1.0);
-        }
-        let t = zeta / self.step;
-        let k = (t as usize).min(TABLE - 2);
-        let f = t - k as f64;
-        let s = self.s[k] + f * (self.s[k + 1] - self.s[k]);
-        let slope = self.slope[k] + f * (self.slope[k + 1] - self.slope[k]);
-        (h * s, slope)
+    /// Support H in units of h.
+    pub fn gamma(&self) -> f64 {
+        self.gamma
     }
+
+    /// (F, ∂F/∂δ, ∂F/∂q) at δ ∈ [0, 1) and σ ≥ 0, by bilinear interpolation.
+    #[inline]
+    fn lookup(&self, delta: f64, sigma: f64) -> [f64; 3] {
+        let xi = sigma / (1.0 + sigma);
+        let td = delta * (NODES_D - 1) as f64;
+        let tx = xi * (NODES_X - 1) as f64;
+        let kd = (td as usize).min(NODES_D - 2);
+        let kx = (tx as usize).min(NODES_X - 2);
+        let (fd, fx) = (td - kd as f64, tx - kx as f64);
+        let at = kx * NODES_D + kd;
+        let (a, b) = (self.table[at], self.table[at + 1]);
+        let (c, d) = (self.table[at + NODES_D], self.table[at + NODES_D + 1]);
+        let s = 1.0 + 2.0 * PI * sigma;
+        let scale = [1.0 / s, 1.0 / s, 1.0 / (s * (1.0 + sigma).powi(2))];
+        std::array::from_fn(|k| {
+            let lo = a[k] + fd * (b[k] - a[k]);
+            let hi = c[k] + fd * (d[k] - c[k]);
+            (lo + fx * (hi - lo)) * scale[k]
+        })
+    }
+
+    /// The limit of 2π r K far from the axis: W̄(d, H) = H⁻² W̄(d/H), the
+    /// planar kernel the rings' sums become there.
+    pub fn line(&self, d: f64, support: f64) -> f64 {
+        let delta = d / support;
+        if delta >= 1.0 {
+            return 0.0;
+        }
+        let td = delta * (NODES_D - 1) as f64;
+        let kd = (td as usize).min(NODES_D - 2);
+        let at = (NODES_X - 1) * NODES_D + kd;
+        let (a, b) = (self.table[at][0], self.table[at + 1][0]);
+        (a + (td - kd as f64) * (b - a)) / (support * support)
+    }
+
+    /// K for the pair at (r, z) separation (dr, dz) = x_i − x_j, radii
+    /// `ri`, `rj` ≥ 0, and support `support`, with its derivatives; zero
+    /// beyond the support.
+    #[inline]
+    pub fn sample(&self, dr: f64, dz: f64, ri: f64, rj: f64, support: f64) -> RingSample {
+        let d2 = dr * dr + dz * dz;
+        if d2 >= support * support {
+            return RingSample::default();
+        }
+        let inv = 1.0 / support;
+        let d = d2.sqrt();
+        let delta = d * inv;
+        let q = ri * rj * inv * inv;
+        let [f, f_delta, f_q] = self.lookup(delta, q.sqrt());
+        let inv3 = inv * inv * inv;
+        // ∂δ/∂x_i along the separation, zero at coincidence (F is even in δ).
+        let (er, ez) = if d > 0.0 { (dr / d, dz / d) } else { (0.0, 0.0) };
+        RingSample {
+            w: inv3 * f,
+            dri: inv3 * inv * (f_delta * er + f_q * rj * inv),
+            drj: inv3 * inv * (-f_delta * er + f_q * ri * inv),
+            dzi: inv3 * inv * f_delta * ez,
+            dsupport: -inv3 * inv * (3.0 * f + delta * f_delta + 2.0 * q * f_q),
+        }
+    }
+}
+
+/// (F, ∂F/∂δ, ∂F/∂q) = (C/π) ∫₀^φmax (w, ∂w/∂δ, ∂w/∂q) dφ for the unit
+/// shape w(√(δ² + 4q sin²(φ/2))), φmax where the argument reaches 1.
+fn azimuthal_average(
+    delta: f64,
+    q: f64,
+    norm: f64,
+    shape: fn(f64) -> (f64, f64),
+    xs: &[f64],
+    ws: &[f64],
+) -> [f64; 3] {
+    let room = 1.0 - delta * delta;
+    if room <= 0.0 {
+        return [0.0; 3];
+    }
+    let reach = (room / (4.0 * q)).sqrt();
+    let phi_max = if reach >= 1.0 { PI } else { 2.0 * reach.asin() };
+    let panel = phi_max / PANELS as f64;
+    let mut out = [0.0; 3];
+    for p in 0..PANELS {
+        for (&x, &wt) in xs.iter().zip(ws) {
+            let phi = panel * (p as f64 + 0.5 * (x + 1.0));
+            let s2 = (0.5 * phi).sin().powi(2);
+            let rho = (delta * delta + 4.0 * q * s2).sqrt();
+            let (w, dw) = shape(rho);
+            // dw/dρ / ρ stays finite as ρ → 0 (the shapes are flat there).
+            let dw_rho = if rho > 1e-12 { dw / rho } else { 0.0 };
+            let weight = 0.5 * panel * wt;
+            out[0] += weight * w;
+            out[1] += weight * dw_rho * delta;
+            out[2] += weight * dw_rho * 2.0 * s2;
+        }
+    }
+    out.map(|v| v * norm / PI)
+}
+
+/// The scaled table entries at σ → ∞: W̄(δ), W̄'(δ) and −W̄(δ)/2, with
+/// W̄(δ) = 2C ∫₀^√(1−δ²) w(√(δ² + s²)) ds.
+fn line_limit(delta: f64, norm: f64, shape: fn(f64) -> (f64, f64), xs: &[f64], ws: &[f64]) -> [f64; 3] {
+    let room = 1.0 - delta * delta;
+    if room <= 0.0 {
+        return [0.0; 3];
+    }
+    let panel = room.sqrt() / PANELS as f64;
+    let (mut line, mut slope) = (0.0, 0.0);
+    for p in 0..PANELS {
+        for (&x, &wt) in xs.iter().zip(ws) {
+            let s = panel * (p as f64 + 0.5 * (x + 1.0));
+            let rho = (delta * delta + s * s).sqrt();
+            let (w, dw) = shape(rho);
+            let dw_rho = if rho > 1e-12 { dw / rho } else { 0.0 };
+            line += 0.5 * panel * wt * w;
+            slope += 0.5 * panel * wt * dw_rho * delta;
+        }
+    }
+    let line = 2.0 * norm * line;
+    [line, 2.0 * norm * slope, -0.5 * line]
+}
+
+/// Nodes and weights of the n-point Gauss–Legendre rule on [−1, 1].
+fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let (mut xs, mut ws) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for k in 0..n {
+        // Newton from the Chebyshev-like first guess.
+        let mut x = (PI * (k as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for m in 2..=n {
+                let p2 = ((2 * m - 1) as f64 * x * p1 - (m - 1) as f64 * p0) / m as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let step = p1 / dp;
+            x -= step;
+            if step.abs() < 1e-15 {
+                break;
+            }
+        }
+        xs.push(x);
+        ws.push(2.0 / ((1.0 - x * x) * dp * dp));
+    }
+    (xs, ws)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::{CubicSpline, WendlandC2};
 
-    fn check<K: Kernel<2>>() {
-        let t = SmoothedRadius::new::<2, K>();
-        let h = 0.7;
-        let gamma = K::support(1.0);
-        // Continuous at the support, where r̃ = r and r̃' = 1.
-        let (inside, slope) = t.at(gamma * h * (1.0 - 1e-9), h);
-        assert!((inside / (gamma * h) - 1.0).abs() < 1e-6, "{inside}");
-        assert!((slope - 1.0).abs() < 1e-4, "{slope}");
-        assert_eq!(t.at(2.0 * gamma * h, h), (2.0 * gamma * h, 1.0));
-        // On the axis: r̃ > 0 and flat; r̃ ≥ r everywhere; slope in [0, 1].
-        let (axis, flat) = t.at(0.0, h);
-        assert!(axis > 0.1 * h && flat.abs() < 1e-3, "{axis} {flat}");
-        for k in 0..200 {
-            let r = k as f64 * gamma * h / 200.0;
-            let (rt, sl) = t.at(r, h);
-            assert!(
-                rt >= r - 1e-12 && (-1e-9..=1.0 + 1e-9).contains(&sl),
-                "r {r}: {rt} {sl}"
-            );
-            // The slope is the derivative of the table.
-            let e = 1e-4 * h;
-            let fd = (t.at(r + e, h).0 - t.at((r - e).max(0.0), h).0) / (r + e - (r - e).max(0.0));
-            assert!((fd - sl).abs() < 2e-3, "r {r}: fd {fd} vs {sl}");
+    /// ∫∫ K(x_i; r_j, z_j) 2π r_j dr_j dz_j over the rings around x_i.
+    fn volume_integral(k: &RingKernel, ri: f64, support: f64) -> f64 {
+        let n = 400;
+        let step = 2.0 * support / n as f64;
+        let mut sum = 0.0;
+        for a in 0..n {
+            let rj = ri - support + (a as f64 + 0.5) * step;
+            if rj <= 0.0 {
+                continue;
+            }
+            for b in 0..n {
+                let dz = -support + (b as f64 + 0.5) * step;
+                sum += k.sample(ri - rj, dz, ri, rj, support).w * 2.0 * PI * rj;
+            }
+        }
+        sum * step * step
+    }
+
+    #[test]
+    fn ring_kernel_integrates_to_one_over_the_rings_at_every_radius() {
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            let k = RingKernel::new(kind);
+            for ri in [0.0, 0.1, 0.5, 1.0, 3.0, 40.0] {
+                let v = volume_integral(&k, ri, 1.0);
+                assert!((v - 1.0).abs() < 1e-4, "{kind}: r_i {ri}: {v}");
+            }
         }
     }
 
     #[test]
-    fn smoothed_radius_is_r_beyond_the_support_and_flat_on_the_axis() {
-        check::<CubicSpline>();
-        check::<WendlandC2>();
+    fn far_from_the_axis_rings_sum_like_a_planar_kernel() {
+        let k = RingKernel::new(KernelKind::WendlandC2);
+        // ∫ W̄ dA = 1, and 2π r K tends to W̄ as h/r → 0.
+        let n = 2000;
+        let step = 1.0 / n as f64;
+        let area: f64 = (0..n).map(|a| (a as f64 + 0.5) * step).map(|d| 2.0 * PI * d * k.line(d, 1.0)).sum::<f64>() * step;
+        assert!((area - 1.0).abs() < 1e-5, "{area}");
+        for d in [0.0, 0.3, 0.7] {
+            let r = 500.0;
+            let ring = 2.0 * PI * r * k.sample(d, 0.0, r + d, r, 1.0).w;
+            assert!((ring / k.line(d, 1.0) - 1.0).abs() < 2e-3, "d {d}: {ring} vs {}", k.line(d, 1.0));
+        }
+    }
+
+    #[test]
+    fn ring_kernel_is_the_3d_kernel_on_the_axis_and_its_derivatives_match_it() {
+        let k = RingKernel::new(KernelKind::WendlandC2);
+        let h3 = |r: f64| <WendlandC2 as Kernel<3>>::w(r, 1.0 / <WendlandC2 as Kernel<3>>::GAMMA);
+        // A ring of zero radius is a point: K is the 3D kernel of support H.
+        for dz in [0.0, 0.2, 0.5, 0.9] {
+            let w = k.sample(0.0, dz, 0.0, 0.0, 1.0).w;
+            assert!((w - h3(dz)).abs() < 1e-5 * h3(0.0), "dz {dz}: {w} vs {}", h3(dz));
+        }
+        // Derivatives against central differences of the sampled kernel,
+        // over a step of several table cells: within one cell the bilinear
+        // interpolant's slope is first-order, but its values are accurate
+        // to 1e-5, so its changes over a displacement match the tables'.
+        let e = 1e-2;
+        for (ri, rj, dz) in [(0.3, 0.5, 0.1), (2.0, 2.3, -0.4), (0.05, 0.6, 0.3), (30.0, 30.2, 0.5)] {
+            let s = k.sample(ri - rj, dz, ri, rj, 1.0);
+            let f = |ri: f64, rj: f64, dz: f64, hh: f64| k.sample(ri - rj, dz, ri, rj, hh).w;
+            let fd = [
+                (f(ri + e, rj, dz, 1.0) - f(ri - e, rj, dz, 1.0)) / (2.0 * e),
+                (f(ri, rj + e, dz, 1.0) - f(ri, rj - e, dz, 1.0)) / (2.0 * e),
+                (f(ri, rj, dz + e, 1.0) - f(ri, rj, dz - e, 1.0)) / (2.0 * e),
+                (f(ri, rj, dz, 1.0 + e) - f(ri, rj, dz, 1.0 - e)) / (2.0 * e),
+            ];
+            let an = [s.dri, s.drj, s.dzi, s.dsupport];
+            let scale = an.iter().chain(&fd).fold(0.0f64, |m, v| m.max(v.abs()));
+            for (a, b) in an.iter().zip(&fd) {
+                assert!((a - b).abs() < 1e-3 * scale, "({ri}, {rj}, {dz}): {an:?} vs {fd:?}");
+            }
+        }
     }
 }

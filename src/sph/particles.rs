@@ -37,6 +37,9 @@ pub struct Derived<const D: usize> {
     pub weight: Vec<f64>,
     /// Kernel sum of the masses, ρ̄ (the areal density η in axisymmetric runs).
     pub rho_sum: Vec<f64>,
+    /// Ring-kernel sum of the masses, the summed mass density of
+    /// axisymmetric runs (0 in Cartesian runs, see `sph::geometry`).
+    pub rho_rings: Vec<f64>,
     /// Kernel sum of the weights: ρ̄ (SSPH) or ȳ (DISPH).
     pub weight_sum: Vec<f64>,
     /// Grad-h coefficient c (see `sph::density`).
@@ -53,11 +56,6 @@ pub struct Derived<const D: usize> {
     pub search_radius: Vec<f64>,
     /// Neighbours inside the support H_i, the particle itself included.
     pub neighbour_count: Vec<u32>,
-    /// Ring factor 2π r̃ (axisymmetric) or 1, ∂ln r̃/∂h or 0, and the
-    /// hoop coefficient r̃'/r̃ or 0 (see `sph::geometry`).
-    pub ring: Vec<f64>,
-    pub ring_dh: Vec<f64>,
-    pub hoop: Vec<f64>,
 }
 
 impl<const D: usize> State<D> {
@@ -119,6 +117,7 @@ impl<const D: usize> Derived<D> {
             &mut self.sound_speed,
             &mut self.weight,
             &mut self.rho_sum,
+            &mut self.rho_rings,
             &mut self.weight_sum,
             &mut self.grad_h,
             &mut self.force_coef,
@@ -127,9 +126,6 @@ impl<const D: usize> Derived<D> {
             &mut self.av_limiter,
             &mut self.v_signal,
             &mut self.search_radius,
-            &mut self.ring,
-            &mut self.ring_dh,
-            &mut self.hoop,
         ] {
             v.resize(n, 0.0);
         }
@@ -260,6 +256,7 @@ particle_records!(
     sound_speed,
     weight,
     rho_sum,
+    rho_rings,
     weight_sum,
     grad_h,
     force_coef,
@@ -268,10 +265,7 @@ particle_records!(
     av_limiter,
     v_signal,
     search_radius,
-    neighbour_count,
-    ring,
-    ring_dh,
-    hoop
+    neighbour_count
 );
 
 #[cfg(test)]
@@ -305,7 +299,7 @@ mod tests {
         for i in 0..n {
             d.pressure[i] = f(i, 13.0);
             d.neighbour_count[i] = 40 + i as u32;
-            d.hoop[i] = f(i, 14.0);
+            d.curl_v[i] = f(i, 14.0);
         }
         let mut words = Vec::new();
         for i in [1, 3, 4] {
@@ -328,7 +322,7 @@ mod tests {
         dback.append_records(&dw);
         assert_eq!(dback.neighbour_count, [42]);
         assert_eq!(dback.pressure[0].to_bits(), d.pressure[2].to_bits());
-        assert_eq!(dback.hoop[0].to_bits(), d.hoop[2].to_bits());
+        assert_eq!(dback.curl_v[0].to_bits(), d.curl_v[2].to_bits());
         assert_eq!(dw.len(), Derived::<3>::record_words());
     }
 }

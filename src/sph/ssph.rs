@@ -27,22 +27,19 @@ impl Scheme for Ssph {
     }
 
     fn close<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]) {
-        let (sum, u, ring) = (&d.weight_sum, &d.u, &d.ring);
+        let (sum, u) = (&d.weight_sum, &d.u);
         let summed = !self.continuity;
         (&mut d.rho, &mut d.pressure, &mut d.sound_speed, &mut d.force_coef)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (rho, p, c, g))| {
-                // The sums give the areal density η = 2π r̃ ρ in
-                // axisymmetric geometry (ring = 1 otherwise).
                 if summed {
-                    *rho = sum[i] / ring[i];
+                    *rho = sum[i];
                 }
-                let areal = if summed { sum[i] } else { *rho * ring[i] };
                 let (pi, ci) = eos[s.material[i] as usize].pressure_and_sound_speed(*rho, u[i]);
                 *p = pi;
                 *c = ci;
-                *g = ring[i] * pi / (areal * areal);
+                *g = pi / (*rho * *rho);
             });
     }
 

@@ -320,7 +320,6 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     pub(super) fn evaluate_distributed(&mut self) -> Result<(), Failure> {
         self.prepare_evaluation();
         let n = self.state.len();
-        let axisymmetric = self.settings.geometry.is_axisymmetric();
         let mut attempt = 0;
         let (halo, nb, at) = loop {
             let t = Instant::now();
@@ -343,7 +342,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
                 &mut s,
                 &mut d,
                 self.settings.smoothing,
-                axisymmetric,
+                self.settings.geometry.rings(),
                 at..at + n,
             );
             self.timings.density += t3.elapsed().as_secs_f64();
@@ -387,6 +386,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             &mut d,
             self.settings.viscosity,
             evolve,
+            self.settings.geometry.rings(),
             at..at + n,
         );
         drop(nb);
