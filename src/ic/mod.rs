@@ -100,12 +100,26 @@ fn each_site<const D: usize>(config: &Config, b: usize, mut f: impl FnMut([f64; 
     });
 }
 
-/// Builds the initial state; errors name the body and the cause.
+/// Builds the initial state, energy deposits included; errors name the
+/// body and the cause.
 pub fn generate<const D: usize>(config: &Config) -> Result<State<D>, String> {
-    generate_share(config, &Comm::serial()).map(|(s, _)| s)
+    let (mut s, _) = generate_share(config, &Comm::serial())?;
+    deposit_energy(&mut s, config, &Comm::serial())?;
+    Ok(s)
+}
+
+/// Adds every energy deposit to the particles on every rank. A run does
+/// it once the masses are final (`ic::calibration`), so each deposit
+/// holds the energy it declares.
+pub fn deposit_energy<const D: usize>(s: &mut State<D>, config: &Config, comm: &Comm) -> Result<(), String> {
+    for dep in &config.deposits {
+        deposit(s, dep, config, comm)?;
+    }
+    Ok(())
 }
 
 /// This rank's share (`Comm::share`) of the initial state in id order,
+/// before the energy deposits (`deposit_energy`),
 /// and the number of particles in all. Every rank visits every site, but
 /// evaluates and keeps only its share; the first error in id order is the
 /// one a single process reports.
@@ -120,13 +134,9 @@ pub fn generate_share<const D: usize>(config: &Config, comm: &Comm) -> Result<(S
         0..usize::MAX
     };
     let mut s = State::<D>::default();
-    // Every rank must reach the deposits' sums.
     let filled = fill(config, &keep, &mut s);
     if let Some((_, e)) = comm.first_error(filled.as_ref().err().cloned()) {
         return Err(e);
-    }
-    for dep in &config.deposits {
-        deposit(&mut s, dep, config, comm)?;
     }
     let n = s.len();
     s.acc = vec![[0.0; D]; n];

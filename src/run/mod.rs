@@ -351,12 +351,13 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
 ) -> Result<Simulation<D, K, S>, RunError> {
     // Initial conditions fail on mistakes in the workflow (a body that
     // holds no particle), so that is what the user is told.
-    let generated = ic::generate_share::<D>(c, comm).map_err(|m| {
+    let invalid = |m: String| {
         RunError::Invalid(format!(
             "error: workflow `{}`: the initial conditions cannot be built: {m}\n",
             c.name
         ))
-    });
+    };
+    let generated = ic::generate_share::<D>(c, comm).map_err(invalid);
     let (mut state, total) = collectively(comm, generated)?;
     tracing::info!(
         "{}: {} particles, {}D, {} with {}",
@@ -375,6 +376,10 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
     if calibrate {
         ic::calibration::scale_masses::<D, K>(c, &mut state, rings);
     }
+    // Deposits go in once the masses are final, so they hold their energy.
+    if !calibrate {
+        ic::deposit_energy(&mut state, c, comm).map_err(invalid)?;
+    }
     let initial = |f: Failure| RunError::Numerical(format!("in the initial state: {}", describe_initial(c, &f)));
     let mut sim = Simulation::<D, K, S>::new(state, space, scheme, eos, settings, comm.clone()).map_err(initial)?;
     if calibrate {
@@ -386,6 +391,10 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
             );
         } else {
             tracing::info!("summed density calibrated to the given state in {rounds} rounds");
+        }
+        if !c.deposits.is_empty() {
+            ic::deposit_energy(&mut sim.state, c, comm).map_err(invalid)?;
+            sim.reevaluate().map_err(initial)?;
         }
     }
     Ok(sim)

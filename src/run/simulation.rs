@@ -205,7 +205,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     }
 
     /// Evaluates the forces of the current (unmoved) state afresh.
-    fn reevaluate(&mut self) -> Result<(), Failure> {
+    pub fn reevaluate(&mut self) -> Result<(), Failure> {
         integrate::predict(&self.state, &mut self.derived, 0.0, true);
         self.evaluate()
     }

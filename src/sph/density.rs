@@ -27,11 +27,6 @@ pub struct Smoothing {
 }
 
 const MAX_ITER: usize = 60;
-/// Lower bound of an axisymmetric particle's h, as a fraction of the h its
-/// number density gives; on a uniform lattice the mass-based h is 0.87 of
-/// it next to the axis and 1 beyond, so only rings far from their initial
-/// radius are held.
-const AXIS_H_FLOOR: f64 = 0.8;
 const TOLERANCE: f64 = 1e-6;
 
 /// Result of the pass for the particles whose support outgrew their
@@ -46,11 +41,12 @@ pub struct Overflow(pub Vec<usize>);
 /// values (and `d.rho_rings` in axisymmetric runs), unless some particles
 /// overflowed; the others are untouched.
 ///
-/// In axisymmetric runs (`rings`) h follows the planar mass sum η over the
-/// particles and their images, ρ̄ being η there, while the scheme's sums
-/// w̄ are taken with the ring kernel over the rings themselves
-/// (`sph::geometry`): c_i = (h_i/(2 η_i)) (∂w̄_i/∂h_i) / Ω_i, and the
-/// divergence is −(dρ_i/dt)/ρ_i of the ring-summed mass density.
+/// In axisymmetric runs (`rings`) h follows the planar number density n
+/// over the particles and their images (ρ̄ is n there, m_j is 1 in the
+/// grad-h terms), while the scheme's sums w̄ are taken with the ring kernel
+/// over the rings themselves (`sph::geometry`): c_i = (h_i/(2 n_i))
+/// (∂w̄_i/∂h_i) / Ω_i, and the divergence is −(dρ_i/dt)/ρ_i of the
+/// ring-summed mass density. `d.rho_sum` holds the planar mass sum η.
 pub fn pass<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     nb: &Neighbours,
@@ -84,21 +80,14 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                     return None;
                 }
                 local.gather(space, pos, i, nb.of(i), radius[i]);
-                let mut set = set;
-                if rings.is_some() {
-                    // A ring that moved away from the axis keeps its small
-                    // mass among heavier neighbours, and its mass-based h
-                    // shrinks until it has almost none: keep h at least
-                    // AXIS_H_FLOOR of the number-density h (taken at the
-                    // search's limit where that h outgrows the search).
-                    let h_number = match solve_h::<D, K>(*h_out, 1.0, local, |_| 1.0, radius[i], set, i) {
-                        Ok((h, _, _)) => h,
-                        Err((true, _)) => (radius[i] / K::GAMMA).min(set.h_max),
-                        Err(e) => return Some(e),
-                    };
-                    set.h_min = set.h_min.max(AXIS_H_FLOOR * h_number);
-                }
-                let (h, rho, drho) = match solve_h::<D, K>(*h_out, mass[i], local, |j| mass[j], radius[i], set, i) {
+                // Rings follow the planar number density, with images: h is
+                // then that of the lattice up to the axis, whatever the
+                // rings' masses (`sph::geometry`).
+                let solved = match rings {
+                    None => solve_h::<D, K>(*h_out, mass[i], local, |j| mass[j], radius[i], set, i),
+                    Some(_) => solve_h::<D, K>(*h_out, 1.0, local, |_| 1.0, radius[i], set, i),
+                };
+                let (h, rho, drho) = match solved {
                     Ok(v) => v,
                     Err(e) => return Some(e),
                 };
@@ -123,18 +112,23 @@ pub fn pass<const D: usize, K: Kernel<D>>(
                         },
                     ));
                 }
-                let (div, curl) = div_curl::<D, K>(i, h, local, vel, mass);
+                let (div, curl) = match rings {
+                    None => div_curl::<D, K>(i, h, local, vel, |j| mass[j]),
+                    Some(_) => div_curl::<D, K>(i, h, local, vel, |_| 1.0),
+                };
                 let norm = 1.0 / (omega * rho);
-                let div = match &ring {
-                    // dρ/dt = (rate at fixed h) − c_m dη/dt, dη/dt = −div.
+                let (div, areal) = match &ring {
+                    // dρ/dt = (rate at fixed h) − c_m dn/dt, dn/dt = −div;
+                    // the viscosity takes the planar mass sum η.
                     Some(r) => {
                         *rings_out = r.mass;
-                        -(r.rate + scale * r.mass_dh / omega * div) / r.mass
+                        let areal = weighted_sums::<D, K>(h, mass[i], local, |j| mass[j]).0;
+                        (-(r.rate + scale * r.mass_dh / omega * div) / r.mass, areal)
                     }
-                    None => norm * div,
+                    None => (norm * div, rho),
                 };
                 let curl = norm * curl;
-                (*h_out, *rho_out, *sum_out, *c_out, *div_out, *curl_out) = (h, rho, sum, c, div, curl);
+                (*h_out, *rho_out, *sum_out, *c_out, *div_out, *curl_out) = (h, areal, sum, c, div, curl);
                 let support = K::support(h);
                 *count_out = 1 + local.r.iter().filter(|&&r| r < support).count() as u32;
                 None
@@ -361,7 +355,7 @@ fn div_curl<const D: usize, K: Kernel<D>>(
     h: f64,
     local: &Local<D>,
     vel: &[[f64; D]],
-    mass: &[f64],
+    mass: impl Fn(usize) -> f64,
 ) -> (f64, f64) {
     let f = K::factors(h);
     let mut div = 0.0;
@@ -371,7 +365,7 @@ fn div_curl<const D: usize, K: Kernel<D>>(
             continue;
         }
         let j = j as usize;
-        let g = mass[j] * K::dw_dr_with(r, &f) / r;
+        let g = mass(j) * K::dw_dr_with(r, &f) / r;
         let vj = Space::<D>::image_vector(&vel[j], image);
         let mut dv = [0.0; D];
         for a in 0..D {

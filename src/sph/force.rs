@@ -154,10 +154,11 @@ fn viscous_term<const D: usize>(
 }
 
 /// `pair_sums` for rings (`sph::geometry`). From the Lagrangian with the
-/// ring-kernel sums w̄_i and h set by the planar η_i, the force on i is
+/// ring-kernel sums w̄_i and h set by the planar number density n_i, the
+/// force on i is
 ///   m_i a_i = −Σ_j [w_i g_i w_j ∇_i K_ij(h_i) + w_j g_j w_i ∇_i K_ji(h_j)]
 ///             − w_i² g_i ∇_i K_ii(h_i)
-///             + Σ_j [w_i g_i c_i m_j ∇_i W_ij(h_i) + w_j g_j c_j m_i ∇_i W_ij(h_j)],
+///             + Σ_j [w_i g_i c_i ∇_i W_ij(h_i) + w_j g_j c_j ∇_i W_ij(h_j)],
 /// the first sum over the rings, the last over rings and images, and
 /// m_i du_i/dt = w_i g_i dw̄_i/dt, so energy is conserved exactly.
 #[inline]
@@ -201,8 +202,8 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>>(
         }
         let vdotr = dot(&dv, &dx);
         // Grad-h terms, along the planar separation.
-        let ch = own * corr[i] * mass[j] * gi + w[j] * g[j] * corr[j] * mass[i] * gj;
-        dw_dt -= corr[i] * mass[j] * gi * vdotr;
+        let ch = own * corr[i] * gi + w[j] * g[j] * corr[j] * gj;
+        dw_dt -= corr[i] * gi * vdotr;
         let mut visc = 0.0;
         if vdotr < 0.0 {
             let wij = vdotr / r;
