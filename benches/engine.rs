@@ -11,7 +11,6 @@ use ejecta::eos::Eos;
 use ejecta::kernel::{CubicSpline, Kernel};
 use ejecta::parallel::decomposition;
 use ejecta::sph::density::{self, Smoothing};
-use ejecta::sph::geometry::Geometry;
 use ejecta::sph::particles::{Derived, State};
 use ejecta::sph::viscosity::Viscosity;
 use ejecta::sph::{force, Scheme, Ssph};
@@ -38,7 +37,6 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
     d.vel.copy_from_slice(&s.vel);
     d.u.copy_from_slice(&s.u);
     d.rho.copy_from_slice(&s.rho);
-    Geometry::Cartesian.rings(&s, &mut d);
     let smoothing = Smoothing {
         eta: c.kernel.eta(3),
         h_min: 0.0,
@@ -53,7 +51,7 @@ fn setup() -> (State<3>, Derived<3>, Space<3>, Vec<Eos>, Smoothing) {
         tree.refresh(&s.pos, &d.search_radius);
         let nb = tree.neighbours(&space, &s.pos, &d.search_radius);
         Ssph::default().weights(&s, &mut d, &eos);
-        density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false, 0..n)
+        density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, None, 0..n)
             .expect("no failure")
             .expect("no overflow");
     }
@@ -84,7 +82,7 @@ fn engine(c: &mut Criterion) {
     c.bench_function("density pass", |b| {
         b.iter(|| {
             s.h.copy_from_slice(&h0);
-            density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, false, 0..n)
+            density::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, smoothing, None, 0..n)
                 .expect("no failure")
                 .expect("no overflow")
         })
@@ -97,7 +95,7 @@ fn engine(c: &mut Criterion) {
     };
     d.av_limiter.fill(1.0);
     c.bench_function("force pass", |b| {
-        b.iter(|| force::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, av, false, 0..n))
+        b.iter(|| force::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, av, false, None, 0..n))
     });
 }
 

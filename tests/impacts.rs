@@ -102,14 +102,14 @@ fn al_on_al_2d_peak_pressure_decays_below_the_impedance_match_limit() {
 /// density; SSPH with summed density is reported in docs/impacts.md.
 #[test]
 fn al_on_al_rz_contact_pressure_is_inside_the_benchmark_envelope() {
-    // With the energy error allowed: 3x the measured 1.22e-3 (DISPH) and
-    // 3.95e-4 (SSPH, continuity density); 3.4e-3 and 1.3e-3 with the
-    // Balsara switch on.
+    // With the energy error allowed: 3x the measured 1.39e-3 (DISPH) and
+    // 4.20e-4 (SSPH, continuity density), with the rings' kernel
+    // (docs/engine.md); 1.22e-3 and 3.95e-4 with the smoothed radius.
     for (sets, energy_bound) in [
-        (&["simulation.scheme=disph"][..], 3.7e-3),
+        (&["simulation.scheme=disph"][..], 4.2e-3),
         (
             &["simulation.scheme=ssph", "simulation.scheme.density=continuity"][..],
-            1.2e-3,
+            1.3e-3,
         ),
     ] {
         let mut all: Vec<&str> = sets.to_vec();
@@ -148,7 +148,9 @@ fn glass_on_water_and_3d_scenes_open_a_cavity_with_both_schemes() {
     // Measured P_cc (GPa), crater depth and radius (m), SSPH then DISPH,
     // re-measured when the scenes turned the Balsara switch off (the
     // oblique impact moved most: SSPH's P_cc 18.89 to 14.70 GPa, its
-    // crater radius 410.3 to 351.9 m).
+    // crater radius 410.3 to 351.9 m), and in (r, z) when the rings took
+    // the azimuthally averaged kernel (glass on water: SSPH's crater depth
+    // 10.54 to 9.78 mm, its radius 4.89 to 5.84 mm).
     type Measured = [[f64; 3]; 2];
     let scenes: [(&str, &[&str], Measured); 4] = [
         (
@@ -159,7 +161,7 @@ fn glass_on_water_and_3d_scenes_open_a_cavity_with_both_schemes() {
         (
             "workflows/impacts/glass_on_water_rz.ej",
             coarse,
-            [[14.21, 10.54e-3, 4.885e-3], [12.81, 9.392e-3, 5.161e-3]],
+            [[14.58, 9.778e-3, 5.844e-3], [12.95, 8.162e-3, 5.299e-3]],
         ),
         (
             "workflows/impacts/al_on_al_3d.ej",

@@ -86,8 +86,10 @@ fn total_energy(snap: &ejecta::io::Snapshot) -> f64 {
 fn sedov_rz_shock_radius_follows_the_3d_solution() {
     let expected = analysis::sedov_radius(1.0, 1.0, 0.1, 3, 5.0 / 3.0);
     assert!((expected - 0.4585).abs() < 1e-3);
-    // The energy error: 3x the measured +8.7e-5 (SSPH), 2.5x the measured +2.0e-3 (DISPH).
-    for (s, energy_bound) in SCHEMES.into_iter().zip([1.0, 1.0]) {
+    // The energy error: 3x the measured −4.0e-4 (SSPH), 2.5x the measured
+    // −1.2e-4 (DISPH), with the rings' kernel; +8.7e-5 and +2.0e-3 with the
+    // smoothed radius it replaced.
+    for (s, energy_bound) in SCHEMES.into_iter().zip([1.2e-3, 3e-4]) {
         let (_t, dir) = run("workflows/verification/sedov_rz.ej", &[&scheme(s)], &[]);
         let snap = snapshot(&dir, 2);
         let r = column(&snap, "Coordinates", 0);
@@ -120,9 +122,9 @@ fn sedov_rz_shock_radius_follows_the_3d_solution() {
 }
 
 /// A uniform gas at rest in (r, z): the summed density of the column next
-/// to the axis matches the bulk (the kernel-smoothed radius corrects the
-/// mirror images' excess), the flow stays quiet, and the axis column's
-/// density drifts by a bounded amount as the lattice relaxes.
+/// to the axis matches the bulk (the masses are calibrated against the
+/// rings' sums, docs/engine.md), the flow stays quiet, and the axis
+/// column's density drifts by a bounded amount as the lattice relaxes.
 #[test]
 fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
     for s in SCHEMES {
@@ -158,14 +160,14 @@ fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
             vmax / c0,
             vmax_all / c0
         );
-        // SSPH sums the density (0.7 % low next to the axis); DISPH starts
-        // from the initial conditions' density, exactly.
-        let start = if s == "ssph" { 1e-2 } else { 1e-12 };
+        // SSPH sums the density (calibrated to 1e-6, measured 8.9e-8);
+        // DISPH starts from the initial conditions' density, exactly.
+        let start = if s == "ssph" { 1e-6 } else { 1e-12 };
         assert!((axis0 / bulk0 - 1.0).abs() < start, "{s}: axis {axis0} bulk {bulk0}");
-        // After the relaxation near the axis.
-        let drift = if s == "ssph" { 0.2 } else { 0.08 };
-        assert!((axis - 1.0).abs() < drift, "{s}: axis column density {axis}");
-        assert!(vmax < 0.012 * c0, "{s}: max speed {vmax}");
+        // After the relaxation near the axis: measured 0.9944 (SSPH) and
+        // 0.9943 (DISPH), at most 5.5e-4 c0 inside.
+        assert!((axis - 1.0).abs() < 0.008, "{s}: axis column density {axis}");
+        assert!(vmax < 1.5e-3 * c0, "{s}: max speed {vmax}");
     }
 }
 
@@ -350,36 +352,30 @@ fn plate_columns(dir: &std::path::Path) -> (f64, f64, f64) {
 }
 
 /// A planar shock across the rings: beyond two spacings of the axis every
-/// column peaks at the Hugoniot pressure (measured +0.11 % DISPH, +5.8 %
-/// SSPH with continuity density, +7.8 % with summed density: the peak
-/// includes the overshoot behind the front; bounds 0.4 %, 6.5 %, 8.5 %). The
-/// two columns next to the axis peak higher, the axis artefact
-/// (docs/engine.md): the ring volume elements m_j/η_j sum to 0.80 of the
-/// kernel's weight on the axis column and 0.95 on the next, so the pressure
-/// gradient along z is felt that much weaker there and the columns lag and
-/// compress further. Measured ratios to the bulk, axis and next column:
-/// 1.069 and 1.065 (DISPH), 1.051 and 1.105 (continuity), 1.328 and 1.106
-/// (summed); the bounds sit 0.02 above them.
+/// column peaks at the Hugoniot pressure (measured +1.39 % DISPH, +6.0 %
+/// SSPH with continuity density, +7.2 % with summed density: the peak
+/// includes the overshoot behind the front; bounds 1.7 %, 6.5 %, 8 %), and
+/// so do the two columns next to the axis (docs/engine.md). Measured ratios
+/// to the bulk, axis and next column: 0.992 and 1.036 (DISPH), 0.988 and
+/// 1.068 (continuity), 1.007 and 1.019 (summed); the bounds on their
+/// distance from 1 sit about 0.01 above them. With the smoothed radius
+/// that the rings' kernel replaced they were 1.069 and 1.065, 1.051 and
+/// 1.105, 1.328 and 1.106.
 #[test]
-fn plate_impact_rz_peaks_at_the_hugoniot_pressure_off_the_axis() {
+fn plate_impact_rz_peaks_at_the_hugoniot_pressure_on_and_off_the_axis() {
     let al = Eos::Tillotson(common::aluminium());
     let exact = planar_hugoniot(&al, 2700.0, 1000.0)
         .expect("the Hugoniot exists")
         .pressure;
     let variants: [(&str, &[&str], f64, [f64; 2]); 3] = [
-        ("disph", &["simulation.scheme=disph"], 0.004, [1.09, 1.085]),
+        ("disph", &["simulation.scheme=disph"], 0.017, [0.015, 0.045]),
         (
             "ssph, continuity density",
             &["simulation.scheme=ssph", "simulation.scheme.density=continuity"],
             0.065,
-            [1.07, 1.125],
+            [0.02, 0.075],
         ),
-        (
-            "ssph, summed density",
-            &["simulation.scheme=ssph"],
-            0.085,
-            [1.35, 1.125],
-        ),
+        ("ssph, summed density", &["simulation.scheme=ssph"], 0.08, [0.015, 0.03]),
     ];
     for (name, sets, bulk_bound, axis_bounds) in variants {
         let (_t, dir) = run("workflows/verification/plate_impact_rz.ej", sets, &[]);
@@ -396,7 +392,13 @@ fn plate_impact_rz_peaks_at_the_hugoniot_pressure_off_the_axis() {
             (bulk / exact - 1.0).abs() < bulk_bound,
             "{name}: bulk {bulk} vs {exact}"
         );
-        assert!(axis / bulk < axis_bounds[0], "{name}: axis column {axis} vs {bulk}");
-        assert!(next / bulk < axis_bounds[1], "{name}: next column {next} vs {bulk}");
+        assert!(
+            (axis / bulk - 1.0).abs() < axis_bounds[0],
+            "{name}: axis column {axis} vs {bulk}"
+        );
+        assert!(
+            (next / bulk - 1.0).abs() < axis_bounds[1],
+            "{name}: next column {next} vs {bulk}"
+        );
     }
 }

@@ -42,7 +42,11 @@ fn is_calibrated(config: &Config, body: &Body) -> bool {
 /// settles on once masses are ρ V_site / ratio. With `rings` the sum is
 /// that of the rings far from the axis, the line kernel W̄, at the h the
 /// planar sum settles on (h follows the planar sum there).
-pub fn bulk_density_ratio<const D: usize, K: Kernel<D>>(lattice: &Lattice, eta: f64, rings: Option<&RingKernel>) -> f64 {
+pub fn bulk_density_ratio<const D: usize, K: Kernel<D>>(
+    lattice: &Lattice,
+    eta: f64,
+    rings: Option<&RingKernel>,
+) -> f64 {
     let volume = lattice.site_volume(D);
     let (mut ratio, mut h) = (1.0, 0.0);
     for _ in 0..H_ITERATIONS {

@@ -401,7 +401,7 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
 }
 
 /// The engine's settings for the configuration.
-fn settings<const D: usize, K: Kernel<D>>(c: &Config) -> Settings<D> {
+fn settings<const D: usize>(c: &Config) -> Settings<D> {
     Settings {
         cfl: c.run.cfl,
         smoothing: Smoothing {
@@ -429,7 +429,7 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     let comm = &options.comm;
     let space = space::<D>(c);
     let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
-    let settings = settings::<D, K>(c);
+    let settings = settings::<D>(c);
     let (_output_lock, mut store) = take_directories(workflow, options, plan)?;
     let dir = &plan.output_dir;
     let write = |sim: &mut Simulation<D, K, S>, index: u64| -> Result<(), RunError> {

@@ -22,15 +22,8 @@ run { end_time 0.2 }
         unreachable!("the test workflow is DISPH")
     };
     let scheme = Disph::new(alpha, p_min, &eos);
-    start::<1, WendlandC4, Disph>(
-        c,
-        &Comm::serial(),
-        space::<1>(c),
-        scheme,
-        eos,
-        settings::<1, WendlandC4>(c),
-    )
-    .expect("the initial state evaluates")
+    start::<1, WendlandC4, Disph>(c, &Comm::serial(), space::<1>(c), scheme, eos, settings::<1>(c))
+        .expect("the initial state evaluates")
 }
 
 #[test]
