@@ -265,11 +265,12 @@ fn hugoniot_al_1d_plateau_and_shock_speed() {
 
 /// Largest speeds allowed in the slab at rest, in c0, for DISPH, SSPH with
 /// the continuity density and SSPH with summed density: 2x the measured
-/// 7.5e-7, 0 and 0 (2D); 7.5e-7, 0 and 1.1e-6 ((r, z)); 8.8e-7, 0 and 0
+/// 7.5e-7, 0 and 0 (2D); 7.6e-7, 0 and 2.2e-6 ((r, z), with the rings'
+/// kernel; 1.1e-6 for summed density with the smoothed radius); 8.8e-7, 0 and 0
 /// (3D). Summed density measured 1.9e-2 c0 in 2D before its calibration.
 /// Zero is exact: where every pressure is 0 no force acts.
 const BOUNDS_2D: [f64; 3] = [1.5e-6, 0.0, 0.0];
-const BOUNDS_RZ: [f64; 3] = [1.5e-6, 0.0, 2.2e-6];
+const BOUNDS_RZ: [f64; 3] = [1.5e-6, 0.0, 4.4e-6];
 const BOUNDS_3D: [f64; 3] = [1.8e-6, 0.0, 0.0];
 
 /// An aluminium slab at rest with free surfaces, with every scheme in
