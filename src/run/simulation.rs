@@ -621,9 +621,10 @@ impl<const D: usize> Start<D> {
 }
 
 /// `Simulation::equilibrate` stops once no particle sums above its given
-/// density by more than this fraction, or after this many rounds.
+/// density by more than this fraction, or after this many rounds (a glass
+/// sphere in water in (r, z) at 5 CPPR takes 56).
 pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-6;
-const EQUILIBRIUM_ROUNDS: usize = 20;
+const EQUILIBRIUM_ROUNDS: usize = 100;
 
 /// A particle that outgrows its neighbour search has it widened by this
 /// factor, at most `MAX_WIDENINGS` times in one evaluation.

@@ -10,7 +10,7 @@
 //! Ω_i = 1 + (h_i / (D ρ̄_i)) ∂ρ̄_i/∂h_i. For SSPH this reduces to the
 //! familiar factor f_i = 1/Ω_i = 1 − c_i.
 
-use super::geometry::RingKernel;
+use super::geometry::{RingKernel, RingPair};
 use super::particles::{Derived, State};
 use super::Failure;
 use crate::kernel::Kernel;
@@ -226,8 +226,9 @@ fn ring_sums<const D: usize>(
     let (w, m, vel) = fields;
     let gamma = k.gamma();
     let support = gamma * h;
+    let inv_support = 1.0 / support;
     let ri = pos[i][0];
-    let own = k.sample(0.0, 0.0, ri, ri, support);
+    let own = k.at(&RingPair::new(0.0, 0.0, 0.0, ri, ri), support, inv_support);
     let mut out = RingSums {
         weight: 0.0,
         weight_dh: 0.0,
@@ -244,7 +245,7 @@ fn ring_sums<const D: usize>(
             continue;
         }
         let j = j as usize;
-        let s = k.sample(dx[0], dx[1], ri, pos[j][0], support);
+        let s = k.at(&RingPair::new(dx[0], dx[1], r, ri, pos[j][0]), support, inv_support);
         out.mass += m[j] * s.w;
         out.mass_dh += m[j] * s.dsupport * gamma;
         out.rate += m[j] * (s.dri * vel[i][0] + s.drj * vel[j][0] + s.dzi * (vel[i][1] - vel[j][1]));

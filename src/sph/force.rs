@@ -3,7 +3,7 @@
 //! is evaluated from both sides with the same symmetric expression, so the
 //! forces cancel exactly and sums run in a fixed (Morton) order.
 
-use super::geometry::RingKernel;
+use super::geometry::{RingKernel, RingPair};
 use super::particles::{Derived, State};
 use super::viscosity::Viscosity;
 use crate::kernel::{Factors, Kernel};
@@ -176,7 +176,7 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>>(
     let ri = pos[i][0];
     let own = w[i] * g[i];
     // The ring's own term: K_ii depends on r_i.
-    let s0 = k.sample(0.0, 0.0, ri, ri, fi.support);
+    let s0 = k.at(&RingPair::new(0.0, 0.0, 0.0, ri, ri), fi.support, fi.inv_support);
     let self_r = own * w[i] * (s0.dri + s0.drj);
     let mut force = [0.0; D];
     let mut acc_visc = [0.0; D];
@@ -220,8 +220,9 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>>(
         }
         if image == 0 {
             let rj = pos[j][0];
-            let si = k.sample(dx[0], dx[1], ri, rj, fi.support);
-            let sj = k.sample(dx[0], dx[1], ri, rj, fj.support);
+            let pair = RingPair::new(dx[0], dx[1], r, ri, rj);
+            let si = k.at(&pair, fi.support, fi.inv_support);
+            let sj = k.at(&pair, fj.support, fj.inv_support);
             let (a, b) = (own * w[j], w[j] * g[j] * w[i]);
             force[0] -= a * si.dri + b * sj.dri;
             force[1] -= a * si.dzi + b * sj.dzi;

@@ -56,7 +56,8 @@ pub struct RingSample {
 /// on a grid in δ ∈ [0, 1] and ξ = σ/(1 + σ) ∈ [0, 1]. The stored values
 /// are scaled to stay finite at ξ = 1 (σ → ∞, where F → W̄(δ)/(2πσ), W̄
 /// being the 3D kernel integrated along a line): F and ∂F/∂δ by
-/// (1 + 2πσ), ∂F/∂(σ²) by (1 + 2πσ)(1 + σ)².
+/// 2π(1 + σ), ∂F/∂(σ²) by 2π(1 + σ)³, so that unscaling takes powers of
+/// 1 − ξ = 1/(1 + σ) and one division per sample.
 #[derive(Clone, Debug)]
 pub struct RingKernel {
     /// Support in units of h, as for the planar kernel.
@@ -99,7 +100,7 @@ impl RingKernel {
                 } else {
                     let sigma = xi / (1.0 - xi);
                     let [f, fd, fq] = azimuthal_average(delta, sigma * sigma, norm, shape, &xs, &ws);
-                    let s = 1.0 + 2.0 * PI * sigma;
+                    let s = 2.0 * PI * (1.0 + sigma);
                     [f * s, fd * s, fq * s * (1.0 + sigma).powi(2)]
                 };
                 table.push(node);
@@ -113,10 +114,10 @@ impl RingKernel {
         self.gamma
     }
 
-    /// (F, ∂F/∂δ, ∂F/∂q) at δ ∈ [0, 1) and σ ≥ 0, by bilinear interpolation.
-    #[inline]
-    fn lookup(&self, delta: f64, sigma: f64) -> [f64; 3] {
-        let xi = sigma / (1.0 + sigma);
+    /// The scaled (F, ∂F/∂δ, ∂F/∂q) at δ ∈ [0, 1) and ξ ∈ [0, 1), by
+    /// bilinear interpolation.
+    #[inline(always)]
+    fn lookup(&self, delta: f64, xi: f64) -> [f64; 3] {
         let td = delta * (NODES_D - 1) as f64;
         let tx = xi * (NODES_X - 1) as f64;
         let kd = (td as usize).min(NODES_D - 2);
@@ -125,12 +126,10 @@ impl RingKernel {
         let at = kx * NODES_D + kd;
         let (a, b) = (self.table[at], self.table[at + 1]);
         let (c, d) = (self.table[at + NODES_D], self.table[at + NODES_D + 1]);
-        let s = 1.0 + 2.0 * PI * sigma;
-        let scale = [1.0 / s, 1.0 / s, 1.0 / (s * (1.0 + sigma).powi(2))];
         std::array::from_fn(|k| {
             let lo = a[k] + fd * (b[k] - a[k]);
             let hi = c[k] + fd * (d[k] - c[k]);
-            (lo + fx * (hi - lo)) * scale[k]
+            lo + fx * (hi - lo)
         })
     }
 
@@ -141,36 +140,69 @@ impl RingKernel {
         if delta >= 1.0 {
             return 0.0;
         }
-        let td = delta * (NODES_D - 1) as f64;
-        let kd = (td as usize).min(NODES_D - 2);
-        let at = (NODES_X - 1) * NODES_D + kd;
-        let (a, b) = (self.table[at][0], self.table[at + 1][0]);
-        (a + (td - kd as f64) * (b - a)) / (support * support)
+        self.lookup(delta, 1.0)[0] / (support * support)
+    }
+
+    /// K for one pair at support `support` (1/`inv_support`) with its
+    /// derivatives; zero beyond the support.
+    #[inline(always)]
+    pub fn at(&self, p: &RingPair, support: f64, inv_support: f64) -> RingSample {
+        if p.d >= support {
+            return RingSample::default();
+        }
+        let inv = inv_support;
+        let delta = p.d * inv;
+        let sigma = p.root * inv;
+        // t = 1/(1 + σ) = 1 − ξ unscales the table (see `RingKernel`).
+        let t = 1.0 / (1.0 + sigma);
+        let [g, g_delta, g_q] = self.lookup(delta, sigma * t);
+        let c = t * (0.5 / PI);
+        let (f, f_delta, f_q) = (g * c, g_delta * c, g_q * c * t * t);
+        let inv3 = inv * inv * inv;
+        let inv4 = inv3 * inv;
+        RingSample {
+            w: inv3 * f,
+            dri: inv4 * (f_delta * p.er + f_q * p.rj * inv),
+            drj: inv4 * (-f_delta * p.er + f_q * p.ri * inv),
+            dzi: inv4 * f_delta * p.ez,
+            dsupport: -inv4 * (3.0 * f + delta * f_delta + 2.0 * sigma * sigma * f_q),
+        }
     }
 
     /// K for the pair at (r, z) separation (dr, dz) = x_i − x_j, radii
-    /// `ri`, `rj` ≥ 0, and support `support`, with its derivatives; zero
-    /// beyond the support.
-    #[inline]
+    /// `ri`, `rj` ≥ 0, and support `support`, with its derivatives.
     pub fn sample(&self, dr: f64, dz: f64, ri: f64, rj: f64, support: f64) -> RingSample {
-        let d2 = dr * dr + dz * dz;
-        if d2 >= support * support {
-            return RingSample::default();
-        }
-        let inv = 1.0 / support;
-        let d = d2.sqrt();
-        let delta = d * inv;
-        let q = ri * rj * inv * inv;
-        let [f, f_delta, f_q] = self.lookup(delta, q.sqrt());
-        let inv3 = inv * inv * inv;
-        // ∂δ/∂x_i along the separation, zero at coincidence (F is even in δ).
-        let (er, ez) = if d > 0.0 { (dr / d, dz / d) } else { (0.0, 0.0) };
-        RingSample {
-            w: inv3 * f,
-            dri: inv3 * inv * (f_delta * er + f_q * rj * inv),
-            drj: inv3 * inv * (-f_delta * er + f_q * ri * inv),
-            dzi: inv3 * inv * f_delta * ez,
-            dsupport: -inv3 * inv * (3.0 * f + delta * f_delta + 2.0 * q * f_q),
+        let pair = RingPair::new(dr, dz, (dr * dr + dz * dz).sqrt(), ri, rj);
+        self.at(&pair, support, 1.0 / support)
+    }
+}
+
+/// What the samples of one pair at either support share.
+#[derive(Clone, Copy, Debug)]
+pub struct RingPair {
+    d: f64,
+    /// The unit separation (zero at coincidence, where F is even in δ).
+    er: f64,
+    ez: f64,
+    ri: f64,
+    rj: f64,
+    /// √(r_i r_j).
+    root: f64,
+}
+
+impl RingPair {
+    /// The pair at separation (dr, dz) = x_i − x_j of length `d`, radii
+    /// `ri`, `rj` ≥ 0.
+    #[inline(always)]
+    pub fn new(dr: f64, dz: f64, d: f64, ri: f64, rj: f64) -> Self {
+        let inv_d = if d > 0.0 { 1.0 / d } else { 0.0 };
+        RingPair {
+            d,
+            er: dr * inv_d,
+            ez: dz * inv_d,
+            ri,
+            rj,
+            root: (ri * rj).sqrt(),
         }
     }
 }
