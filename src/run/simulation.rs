@@ -486,14 +486,17 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// covers `dt` and counts once (in `retried_steps` too, however many
     /// tries it took), so output times and counters are kept. A step that
     /// fails every try reports itself: the step counter is the step's, the
-    /// time is where its last try failed.
+    /// time is where its last try failed. A particle that has lost every
+    /// neighbour (h runaway) is not cured by shorter steps: that failure
+    /// is reported at once.
     pub fn advance(&mut self, dt: f64) -> Result<(), Failure> {
         self.sort_if_needed();
         self.start
             .save(&self.state, self.time, self.step, self.moved_since_sort, self.clamps);
         let mut outcome = self.kick_drift_kick(dt);
         let mut substeps = 1;
-        while outcome.is_err() && substeps < RETRY_SUBSTEPS * RETRY_SUBSTEPS {
+        let curable = |o: &Result<(), Failure>| o.as_ref().is_err_and(|f| f.reason != H_RUNAWAY);
+        while curable(&outcome) && substeps < RETRY_SUBSTEPS * RETRY_SUBSTEPS {
             substeps *= RETRY_SUBSTEPS;
             self.restore_start();
             let sub = dt / substeps as f64;
@@ -631,7 +634,7 @@ const EQUILIBRIUM_ROUNDS: usize = 100;
 const WIDENING: f64 = 1.5;
 const MAX_WIDENINGS: u32 = 12;
 
-const H_RUNAWAY: &str = "the smoothing length keeps growing (h runaway)";
+pub(crate) const H_RUNAWAY: &str = "the smoothing length keeps growing (h runaway)";
 
 /// Fraction of c0² by which a cold condensed energy may dip below 0.
 const COLD_ENERGY_FRACTION: f64 = 1e-2;
