@@ -140,7 +140,7 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
 /// m_j Π_ij ∇̄W/r for an approaching pair with signal velocity and
 /// approach speed `(vsig, wij)` and kernel gradients `(gi, gj)` (∇W/r at
 /// h_i and h_j).
-#[inline]
+#[inline(always)]
 fn viscous_term<const D: usize>(
     p: &Inputs<D>,
     av: Viscosity,
