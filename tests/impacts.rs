@@ -262,23 +262,29 @@ fn the_resolution_verdict_follows_the_ratios_of_the_frames() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    // (test, CPPR) -> SSPH/DISPH ratio of ejected mass and of rim height.
+    // (test, CPPR) -> SSPH/DISPH ratio of ejected mass, of rim height and
+    // of the mass ejected beyond the rim.
     let ratios = [
-        ("al_rz", 5, 1.00, 0.8),
-        ("al_rz", 10, 1.10, 0.8),
-        ("al_rz", 20, 1.20, 0.8),
-        ("glass_rz", 5, 1.20, 1.3),
-        ("glass_rz", 10, 0.90, 1.3),
-        ("glass_rz", 20, 1.02, 1.3),
+        ("al_rz", 5, 1.00, 0.8, 1.3),
+        ("al_rz", 10, 1.10, 0.8, 1.3),
+        ("al_rz", 20, 1.20, 0.8, 1.3),
+        ("glass_rz", 5, 1.20, 1.3, 0.7),
+        ("glass_rz", 10, 0.90, 1.3, 0.7),
+        ("glass_rz", 20, 1.02, 1.3, 0.7),
     ];
-    for (test, cppr, mass, rim) in ratios {
-        for (scheme, f_mass, f_rim) in [("ssph", mass, rim), ("disph", 1.0, 1.0)] {
+    for (test, cppr, mass, rim, beyond) in ratios {
+        for (scheme, f_mass, f_rim, f_beyond) in [("ssph", mass, rim, beyond), ("disph", 1.0, 1.0, 1.0)] {
             let run = dir.path().join(format!("{test}_{cppr}cppr_{scheme}"));
             std::fs::create_dir(&run).unwrap();
-            let mut csv = String::from("time_s,ejected_mass_kg,rim_height_m\n");
+            let mut csv = String::from("time_s,ejected_mass_kg,rim_height_m,ejected_beyond_rim_kg\n");
             for k in 0..4 {
                 let t = k as f64;
-                csv += &format!("{t:e},{:e},{:e}\n", f_mass * t, f_rim * 2.0 * t);
+                csv += &format!(
+                    "{t:e},{:e},{:e},{:e}\n",
+                    f_mass * t,
+                    f_rim * 2.0 * t,
+                    f_beyond * 0.5 * t
+                );
             }
             std::fs::write(run.join("impact_frames.csv"), csv).unwrap();
         }
@@ -303,11 +309,15 @@ fn the_resolution_verdict_follows_the_ratios_of_the_frames() {
     assert!(line("- **glass on water at 4.64 km/s**, ejected mass")
         .ends_with("does not hold at 20 CPPR: the two agree within 5 %."));
     assert!(line("- **glass on water at 4.64 km/s**, rim height").ends_with("holds from 5 CPPR on."));
+    let beyond = ", the same for the mass ejected beyond two crater radii, moving out,";
+    assert!(line(&format!("- **Al on Al at 5 km/s**{beyond}")).ends_with("holds from 5 CPPR on."));
+    assert!(line(&format!("- **glass on water at 4.64 km/s**{beyond}"))
+        .ends_with("does not hold at 20 CPPR: SSPH's is the smaller."));
     assert!(line("  - 10 CPPR: SSPH/DISPH 1.100 at t = 3 s (SSPH more)").ends_with("in 3 of 3 frames."));
     assert!(line("  - 20 CPPR: SSPH/DISPH 1.020 at t = 3e+06 µs").contains("(a run stopped early)"));
     // Every frame of every run: 12 runs of 4 frames, and the header.
     assert_eq!(std::fs::read_to_string(&frames).unwrap().lines().count(), 12 * 4 + 1);
-    for png in ["ejected_mass.png", "rim_height.png"] {
+    for png in ["ejected_mass.png", "ejected_beyond_rim.png", "rim_height.png"] {
         assert!(figures.join(png).metadata().unwrap().len() > 10_000, "{png}");
     }
 }

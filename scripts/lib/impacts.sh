@@ -44,8 +44,8 @@ last() { ls "$1"/snapshot_*.h5 | tail -1; }
 cell() { awk -F'|' -v k="| $2" 'index($0, k) == 1 { gsub(/^ +| +$/, "", $3); print $3 }' "$1/impact_report.md"; }
 
 table_header() {
-  echo "| run | scheme | CPPR | particles | steps | t_end | P_cc | P_cc within a/4 | n (d/a 4–10) | crater depth | crater radius | rim height | ejected mass | contact gap | energy | energy injected / KE0 | wall |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| run | scheme | CPPR | particles | steps | t_end | P_cc | P_cc within a/4 | n (d/a 4–10) | crater depth | crater radius | rim height | ejected mass | ejected beyond 2 crater radii | contact gap | energy | energy injected / KE0 | wall |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 }
 
 # row NAME SCHEME: one table row from the run's log and report; a run made
@@ -63,5 +63,5 @@ row() {
     echo "| $name | $2 | $cppr | | | $t_end s | stopped: $(cat "$d/failed") |||||||||| $(cat "$d/wall_seconds") s |"
     return
   fi
-  echo "| $name | $2 | $cppr | $particles | $steps | $t_end s | $(cell "$d" "P_cc (") | $(cell "$d" "P_cc of the tracers" | sed 's/ (.*//') | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "rim height") | $(cell "$d" "ejected mass") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cell "$d" "energy injected by floors" | sed 's/.*(\([^ ]*\) of the initial.*/\1/') | $(cat "$d/wall_seconds") s |"
+  echo "| $name | $2 | $cppr | $particles | $steps | $t_end s | $(cell "$d" "P_cc (") | $(cell "$d" "P_cc of the tracers" | sed 's/ (.*//') | $(cell "$d" "n (P") | $(cell "$d" "crater depth") | $(cell "$d" "crater radius") | $(cell "$d" "rim height") | $(cell "$d" "ejected mass") | $(cell "$d" "of it beyond two crater radii") | $(cell "$d" "projectile–target contact gap" | sed 's/ (.*//') | $(cell "$d" "total energy" | sed 's/.*(error \(.*\))/error \1/') | $(cell "$d" "energy injected by floors" | sed 's/.*(\([^ ]*\) of the initial.*/\1/') | $(cat "$d/wall_seconds") s |"
 }

@@ -109,6 +109,18 @@ impl Scene {
         })
     }
 
+    /// The speed away from the vertical axis through the impact point.
+    fn outward_speed(&self, x: &[f64], v: &[f64]) -> f64 {
+        let r = self.off_axis(x);
+        if r == 0.0 {
+            return 0.0;
+        }
+        (0..self.dimensions - 1)
+            .map(|a| (x[a] - self.center[a]) * v[a])
+            .sum::<f64>()
+            / r
+    }
+
     /// Distance from the vertical axis through the impact point.
     fn off_axis(&self, x: &[f64]) -> f64 {
         (0..self.dimensions - 1)
@@ -240,6 +252,10 @@ pub struct Frame {
     /// Target mass above the pre-impact surface moving upward (kg; per
     /// unit length in planar 2D).
     pub ejected_mass: f64,
+    /// The part of it that has left the crater region: farther than two
+    /// crater radii from the axis (beyond the rim, see `rim_height`) and
+    /// moving away from it (kg, as `ejected_mass`).
+    pub ejected_beyond_rim: f64,
     /// Depth of the cavity floor on the axis below the pre-impact surface:
     /// the top of the material (any body) at or above half its reference
     /// density in the axis column, 0 before it sinks below the surface (m).
@@ -316,6 +332,21 @@ fn contact(scene: &Scene, x: &[f64], m: &[f64], body: &[u32]) -> Contact {
     }
 }
 
+/// See [`Frame::ejected_beyond_rim`].
+fn ejected_beyond_rim(scene: &Scene, x: &[f64], v: &[f64], m: &[f64], body: &[u32], radius: f64) -> f64 {
+    let up = scene.dimensions - 1;
+    (0..m.len())
+        .filter(|&i| body[i] == scene.target)
+        .filter(|&i| {
+            let (xi, vi) = (&x[3 * i..3 * i + 3], &v[3 * i..3 * i + 3]);
+            scene.height(xi) > scene.surface
+                && vi[up] > 0.0
+                && scene.off_axis(xi) > 2.0 * radius
+                && scene.outward_speed(xi, vi) > 0.0
+        })
+        .fold(0.0, |sum, i| sum + m[i])
+}
+
 /// See [`Frame::rim_height`].
 fn rim_height(scene: &Scene, x: &[f64], rho: &[f64], body: &[u32], mat: &[u32], radius: f64) -> f64 {
     if radius <= 0.0 {
@@ -369,6 +400,7 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
         kinetic: whole * kinetic,
         internal: whole * internal,
         ejected_mass: whole * ejected,
+        ejected_beyond_rim: whole * ejected_beyond_rim(scene, x, v, m, body, radius),
         crater_depth: if top.is_finite() { (-top).max(0.0) } else { 0.0 },
         crater_radius: radius,
         rim_height: rim_height(scene, x, rho, body, mat, radius),
@@ -453,6 +485,35 @@ mod tests {
         assert_eq!(super::rim_height(&scene, &x, &rho, &body, &mat, 3.0), 2.0);
         assert_eq!(super::rim_height(&scene, &x, &rho, &[1, 1, 1, 0], &mat, 4.5), 0.0);
         assert_eq!(super::rim_height(&scene, &x, &rho, &body, &mat, 0.0), 0.0);
+    }
+
+    #[test]
+    fn mass_ejected_beyond_the_rim_is_target_above_the_surface_moving_up_and_out_past_two_crater_radii() {
+        let scene = Scene {
+            dimensions: 2,
+            center: [0.0, 1.0, 0.0],
+            radius: 1.0,
+            surface: 0.0,
+            spacing: 1.0,
+            projectile: 0,
+            target: 1,
+            speed: 5e3,
+            rho0: vec![1.0, 1.0],
+            symmetry: 1.0,
+        };
+        // Masses 1, 2, 4, 8, 16, 32: out and up at r = 7; the same at r = 5;
+        // moving in; below the surface; falling; projectile.
+        let x = [
+            7.0, 1.0, 0.0, 5.0, 1.0, 0.0, 7.0, 1.0, 0.0, 7.0, -1.0, 0.0, 7.0, 1.0, 0.0, 8.0, 1.0, 0.0,
+        ];
+        let v = [
+            1.0, 1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0,
+        ];
+        let m = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
+        let body = [1, 1, 1, 1, 1, 0];
+        // Crater radius 3: beyond r = 6 only the first counts; radius 2: both.
+        assert_eq!(super::ejected_beyond_rim(&scene, &x, &v, &m, &body, 3.0), 1.0);
+        assert_eq!(super::ejected_beyond_rim(&scene, &x, &v, &m, &body, 2.0), 3.0);
     }
 
     #[test]

@@ -57,12 +57,13 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
 
     let mut csv = String::from(
         "time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m,\
-         contact_gap_spacings,contact_particles,mixed_mass_fraction,injected_J,rim_height_m\n",
+         contact_gap_spacings,contact_particles,mixed_mass_fraction,injected_J,rim_height_m,\
+         ejected_beyond_rim_kg\n",
     );
     for f in &frames {
         let _ = writeln!(
             csv,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4},{:e},{:e}",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4},{:e},{:e},{:e}",
             f.time,
             f.kinetic,
             f.internal,
@@ -74,7 +75,8 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
             f.contact.interface,
             f.contact.mixed_mass_fraction,
             f.injected.unwrap_or(f64::NAN),
-            f.rim_height
+            f.rim_height,
+            f.ejected_beyond_rim
         );
     }
     write(&dir.join("impact_frames.csv"), &csv)?;
@@ -91,7 +93,8 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
 
 /// `impact_peak_pressure.png` (log–log, with the fitted decay) and
 /// `impact_crater.png` (depth, radius and rim height against time) and
-/// `impact_ejecta.png` (ejected mass against time).
+/// `impact_ejecta.png` (ejected mass, and the part beyond the rim, against
+/// time).
 fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> Result<(), Error> {
     use crate::render::plot::{plot, Axes, Series};
     let peak: Vec<(f64, f64)> = profile
@@ -170,13 +173,22 @@ fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> R
     };
     plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_crater.png"))?;
     let ejected: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.ejected_mass)).collect();
+    let beyond: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.ejected_beyond_rim)).collect();
     let title = format!("{name}: target mass above the surface moving upward");
-    let series = [Series {
-        label: "ejected mass",
-        points: &ejected,
-        color: [148, 103, 189],
-        line: true,
-    }];
+    let series = [
+        Series {
+            label: "ejected mass",
+            points: &ejected,
+            color: [148, 103, 189],
+            line: true,
+        },
+        Series {
+            label: "of it beyond two crater radii, moving out",
+            points: &beyond,
+            color: [214, 39, 40],
+            line: true,
+        },
+    ];
     let axes = Axes {
         title: &title,
         x_label: "time (s)",
@@ -248,6 +260,11 @@ fn markdown(
     let _ = writeln!(t, "| crater radius at the end | {:.4e} m |", last.crater_radius);
     let _ = writeln!(t, "| rim height at the end | {:.4e} m |", last.rim_height);
     let _ = writeln!(t, "| ejected mass at the end | {:.4e} kg |", last.ejected_mass);
+    let _ = writeln!(
+        t,
+        "| of it beyond two crater radii, moving out, at the end | {:.4e} kg |",
+        last.ejected_beyond_rim
+    );
     let _ = writeln!(
         t,
         "| projectile–target contact gap at the end | {:.3} spacings ({} interface particles) |",
