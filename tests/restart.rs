@@ -241,6 +241,16 @@ fn kill_9_and_resume_is_bitwise_3d_disph() {
     killed_twice_resumes_bitwise(shocktube_3d("disph"));
 }
 
+/// The absorbing layer books the energy it takes in the checkpoint, and a
+/// resumed run damps exactly as the uninterrupted one.
+#[test]
+fn kill_9_and_resume_is_bitwise_with_an_absorbing_layer() {
+    killed_twice_resumes_bitwise(Case::new(
+        "workflows/verification/absorbing_1d.ej",
+        &["checkpoint.every_steps=10"],
+    ));
+}
+
 #[test]
 fn sigterm_stop_file_and_walltime_stop_with_a_checkpoint_and_resume_identically() {
     let case = sedov_2d("disph");

@@ -403,3 +403,64 @@ fn plate_impact_rz_peaks_at_the_hugoniot_pressure_on_and_off_the_axis() {
         );
     }
 }
+
+/// Kinetic energy Σ m (v − v_quiet)²/2 of the particles of `snap` with
+/// x < `below`: what the pulse moves, the run without it taken away.
+fn pulse_energy_below(snap: &ejecta::io::Snapshot, quiet: &ejecta::io::Snapshot, below: f64) -> f64 {
+    let (x, v) = (column(quiet, "Coordinates", 0), column(snap, "Velocities", 0));
+    let v0 = column(quiet, "Velocities", 0);
+    let m = f64s(snap, "Masses");
+    (0..m.len())
+        .filter(|&i| x[i] < below)
+        .map(|i| 0.5 * m[i] * (v[i] - v0[i]).powi(2))
+        .sum()
+}
+
+/// An acoustic pulse meets the absorbing layer of `absorbing_1d.ej`. By
+/// 455 µs a free face has sent it back, centred on x = 1 m (SSPH; DISPH's
+/// pressure floor holds no tension, and its free face spalls instead);
+/// the layer sends back 5 % of its energy and books what it takes, so the
+/// energy (with what the layer took) is kept.
+#[test]
+fn an_absorbing_layer_takes_the_pulse_a_free_face_reflects() {
+    let path = "workflows/verification/absorbing_1d.ej";
+    let text = std::fs::read_to_string(common::root().join(path)).expect("workflow reads");
+    let layer = "  absorbing { x_max 2 m  width 0.5 m }";
+    assert!(text.contains(layer) && text.contains("*exp"));
+    let tmp = tempfile::tempdir().expect("temporary directory");
+    let variant = |name: &str, text: String| {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, text).expect("workflow writes");
+        p.to_str().expect("utf-8").to_string()
+    };
+    let quiet = variant("quiet.ej", text.replace("*exp", "*0*exp"));
+    let free = variant("free.ej", text.replace(layer, ""));
+    let free_quiet = variant("free_quiet.ej", text.replace(layer, "").replace("*exp", "*0*exp"));
+    let returned = |with: &str, without: &str, s: &str| {
+        let ((_a, pulse), (_b, calm)) = (run(with, &[&scheme(s)], &[]), run(without, &[&scheme(s)], &[]));
+        let (start, start_calm) = (snapshot(&pulse, 0), snapshot(&calm, 0));
+        let (end, end_calm) = (snapshot(&pulse, 5), snapshot(&calm, 5));
+        assert!((end.header.time - 455e-6).abs() < 1e-15);
+        let e0 = pulse_energy_below(&start, &start_calm, 2.0);
+        let absorbed = end.header.energy_absorbed.unwrap_or(0.0);
+        // The pulse carries as much elastic as kinetic energy.
+        let error = (total_energy(&end) + absorbed - total_energy(&start)) / (2.0 * e0);
+        (
+            pulse_energy_below(&end, &end_calm, 1.5) / e0,
+            absorbed / (2.0 * e0),
+            error,
+        )
+    };
+    let (back_free, _, _) = returned(&free, &free_quiet, "ssph");
+    println!("absorbing_1d ssph: a free face sends back {back_free:.3} of the pulse's kinetic energy");
+    assert!(back_free > 0.6, "the free face sent back {back_free}");
+    for s in SCHEMES {
+        let (back, absorbed, error) = returned(path, &quiet, s);
+        println!(
+            "absorbing_1d {s}: the layer sends back {back:.3e} of the pulse's kinetic energy and takes {absorbed:.3} of its energy; energy error {error:+.1e} of the pulse's"
+        );
+        assert!(back < 0.07, "{s}: the layer sent back {back}");
+        assert!(absorbed > 0.7, "{s}: the layer took {absorbed}");
+        assert!(error.abs() < 2e-2, "{s}: energy error {error}");
+    }
+}

@@ -273,6 +273,9 @@ pub struct Frame {
     /// Energy floors and clamps added up to this snapshot (J, as `kinetic`),
     /// where the snapshot records it.
     pub injected: Option<f64>,
+    /// Energy absorbing layers took out of the scene up to this snapshot
+    /// (J, as `kinetic`), in runs that have them.
+    pub absorbed: Option<f64>,
 }
 
 /// How projectile and target meet: for each projectile particle the
@@ -406,6 +409,7 @@ pub fn frame(scene: &Scene, s: &Snapshot) -> Result<Frame, String> {
         rim_height: rim_height(scene, x, rho, body, mat, radius),
         contact: contact(scene, x, m, body),
         injected: s.header.energy_injected.map(|e| whole * e),
+        absorbed: s.header.energy_absorbed.map(|e| whole * e),
     })
 }
 

@@ -58,12 +58,12 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
     let mut csv = String::from(
         "time_s,kinetic_J,internal_J,total_J,ejected_mass_kg,crater_depth_m,crater_radius_m,\
          contact_gap_spacings,contact_particles,mixed_mass_fraction,injected_J,rim_height_m,\
-         ejected_beyond_rim_kg\n",
+         ejected_beyond_rim_kg,absorbed_J\n",
     );
     for f in &frames {
         let _ = writeln!(
             csv,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4},{:e},{:e},{:e}",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{},{:.4},{:e},{:e},{:e},{:e}",
             f.time,
             f.kinetic,
             f.internal,
@@ -76,7 +76,8 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
             f.contact.mixed_mass_fraction,
             f.injected.unwrap_or(f64::NAN),
             f.rim_height,
-            f.ejected_beyond_rim
+            f.ejected_beyond_rim,
+            f.absorbed.unwrap_or(0.0)
         );
     }
     write(&dir.join("impact_frames.csv"), &csv)?;
@@ -211,7 +212,8 @@ fn markdown(
     let first = frames[0];
     let last = frames[frames.len() - 1];
     let e0 = first.kinetic + first.internal;
-    let e1 = last.kinetic + last.internal;
+    // What absorbing layers took has left the scene, not been lost.
+    let e1 = last.kinetic + last.internal + last.absorbed.unwrap_or(0.0);
     let scheme = match &config.scheme {
         crate::config::Scheme::Ssph { .. } => "ssph",
         crate::config::Scheme::Disph { .. } => "disph",
@@ -275,11 +277,23 @@ fn markdown(
         "| projectile mass mixed into the target at the end | {:.2} % |",
         100.0 * last.contact.mixed_mass_fraction
     );
+    let with_absorbed = if last.absorbed.is_some() {
+        " (with what absorbing layers took)"
+    } else {
+        ""
+    };
     let _ = writeln!(
         t,
-        "| total energy, start → end | {e0:.6e} → {e1:.6e} J (error {:.2e}) |",
+        "| total energy{with_absorbed}, start → end | {e0:.6e} → {e1:.6e} J (error {:.2e}) |",
         (e1 - e0) / e0.abs().max(f64::MIN_POSITIVE)
     );
+    if let Some(a) = last.absorbed {
+        let _ = writeln!(
+            t,
+            "| energy absorbing layers took, to the end | {a:.4e} J ({:.2e} of the initial kinetic energy) |",
+            a / first.kinetic
+        );
+    }
     let kinetic0 = frames.first().map_or(f64::NAN, |f| f.kinetic);
     let _ = match last.injected {
         Some(e) => writeln!(

@@ -165,6 +165,27 @@ pub struct Domain {
     pub max: Option<Vec<f64>>,
     /// One per axis.
     pub boundary: Vec<Boundary>,
+    /// Layers inside faces of the domain that absorb outgoing waves.
+    #[serde(default)]
+    pub absorbing: Option<Absorbing>,
+}
+
+/// Sponge layers of one width inside chosen faces: waves that enter them
+/// are damped out instead of reflected (`integrate::absorber`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Absorbing {
+    /// Depth of each layer, from its face inwards (m).
+    pub width: f64,
+    pub faces: Vec<Face>,
+}
+
+/// A face of the domain: the plane `x[axis] = at`, bounding the domain
+/// from above (`upper`) or below.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Face {
+    pub axis: usize,
+    pub upper: bool,
+    pub at: f64,
 }
 
 impl Domain {

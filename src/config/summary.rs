@@ -163,6 +163,9 @@ pub fn summary(c: &Config) -> String {
         (None, None) => "unbounded".to_string(),
     };
     let _ = writeln!(s, "  domain      {extent}, boundaries [{}]", bounds.join(", "));
+    if let Some(a) = &c.domain.absorbing {
+        let _ = writeln!(s, "  absorbing   {} m inside {}", a.width, faces_str(c, &a.faces));
+    }
     let mut physics = vec!["hydrodynamics"];
     if c.gravity.is_some() {
         physics.push("uniform gravity");
@@ -172,6 +175,9 @@ pub fn summary(c: &Config) -> String {
     }
     if c.domain.boundary.contains(&Boundary::Mirror) {
         physics.push("mirror images");
+    }
+    if c.domain.absorbing.is_some() {
+        physics.push("absorbing layers");
     }
     let _ = writeln!(s, "  physics     {}", physics.join(", "));
     if let Some(g) = &c.gravity {
@@ -263,4 +269,17 @@ pub fn summary(c: &Config) -> String {
         let _ = writeln!(s, "warning: {w}");
     }
     s
+}
+
+/// "r_max at 0.03 m, z_min at -0.03 m": the faces as the workflow names them.
+fn faces_str(c: &Config, faces: &[crate::config::Face]) -> String {
+    let axes: &[&str] = match c.geometry {
+        Geometry::Axisymmetric => &["r", "z"],
+        Geometry::Cartesian => &["x", "y", "z"],
+    };
+    let named: Vec<String> = faces
+        .iter()
+        .map(|f| format!("{}_{} at {} m", axes[f.axis], if f.upper { "max" } else { "min" }, f.at))
+        .collect();
+    named.join(", ")
 }

@@ -393,6 +393,15 @@ pub(crate) fn read_attr_strings(loc: &Location, name: &str) -> hdf5::Result<Vec<
     }
 }
 
+/// Reads a scalar f64 attribute that files written before it existed lack.
+pub(crate) fn optional_attr(loc: &Location, name: &str) -> hdf5::Result<Option<f64>> {
+    if loc.attr_names()?.iter().any(|n| n == name) {
+        Ok(Some(loc.attr(name)?.read_scalar()?))
+    } else {
+        Ok(None)
+    }
+}
+
 /// Reads a scalar string attribute.
 pub(crate) fn read_attr_str(loc: &Location, name: &str) -> hdf5::Result<String> {
     let mut values = read_attr_strings(loc, name)?;

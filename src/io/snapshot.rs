@@ -14,8 +14,8 @@ use crate::eos::{Eos, Tension};
 use super::atomic::{agree, write_shared};
 use super::error::{Action, IoError, IoErrorKind};
 use super::h5::{
-    attr_array, attr_scalar, attr_str, attr_str_array, create_file, open_file, ordered_group, read_attr_str,
-    read_attr_strings, read_rows, verify, write_column, RowsSum,
+    attr_array, attr_scalar, attr_str, attr_str_array, create_file, open_file, optional_attr, ordered_group,
+    read_attr_str, read_attr_strings, read_rows, verify, write_column, RowsSum,
 };
 use super::xdmf;
 use crate::parallel::comm::Comm;
@@ -111,6 +111,9 @@ pub struct SnapshotHeader {
     /// (attribute `EnergyInjected`; absent from files written before it was
     /// booked).
     pub energy_injected: Option<f64>,
+    /// Energy absorbing layers have taken out of the run so far (J), in
+    /// runs that have them (attribute `EnergyAbsorbed`).
+    pub energy_absorbed: Option<f64>,
 }
 
 /// What produced the snapshot, stored alongside the data.
@@ -337,6 +340,9 @@ fn write_header(h: &Group, header: &SnapshotHeader) -> hdf5::Result<()> {
     if let Some(e) = header.energy_injected {
         attr_scalar(h, "EnergyInjected", e)?;
     }
+    if let Some(e) = header.energy_absorbed {
+        attr_scalar(h, "EnergyAbsorbed", e)?;
+    }
     attr_str(h, "Code", "ejecta")?;
     attr_str(h, "CodeVersion", env!("CARGO_PKG_VERSION"))
 }
@@ -487,11 +493,8 @@ fn read_hdf5(path: &Path) -> Result<Snapshot, IoErrorKind> {
         num_part: *num_part
             .first()
             .ok_or_else(|| invalid("Header/NumPart_ThisFile is empty".into()))?,
-        energy_injected: if h.attr_names()?.iter().any(|n| n == "EnergyInjected") {
-            Some(h.attr("EnergyInjected")?.read_scalar()?)
-        } else {
-            None
-        },
+        energy_injected: optional_attr(&h, "EnergyInjected")?,
+        energy_absorbed: optional_attr(&h, "EnergyAbsorbed")?,
     };
     let one = Comm::serial();
     let (fields, sums): (Vec<OwnedField>, Vec<RowsSum>) =

@@ -88,6 +88,7 @@ impl Sample {
                 scheme: "disph".into(),
                 num_part: n as u64,
                 energy_injected: Some(1.25e3),
+                energy_absorbed: Some(2.5e2),
             },
             coords,
             vel,
@@ -305,6 +306,7 @@ fn xdmf_sidecar_references_every_dataset() {
     let header = SnapshotHeader {
         num_part: 12,
         energy_injected: None,
+        energy_absorbed: None,
         ..sample.header.clone()
     };
     let prov = Provenance {

@@ -182,6 +182,7 @@ impl Store {
             ("ClampedEnergies", Value::U64(sim.clamps.energy)),
             ("LowestClampedEnergy", Value::F64(sim.clamps.lowest_energy)),
             ("InjectedEnergy", Value::F64(sim.clamps.energy_injected)),
+            ("AbsorbedEnergy", Value::F64(sim.clamps.energy_absorbed)),
             ("ClampedSmoothingLengths", Value::U64(sim.clamps.h_max)),
             ("RetriedSteps", Value::U64(sim.clamps.retried_steps)),
             ("Dimension", Value::U64(D as u64)),
@@ -430,6 +431,13 @@ pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, Engin
             f64::NAN
         },
         lowest_energy: c.f64("LowestClampedEnergy")?,
+        // Files written before it was booked come from runs without
+        // absorbing layers, which absorb nothing.
+        energy_absorbed: if c.has("AbsorbedEnergy") {
+            c.f64("AbsorbedEnergy")?
+        } else {
+            0.0
+        },
         // A diagnostic counter; files written before it existed resume from 0.
         h_max: c.u64("ClampedSmoothingLengths").unwrap_or(0),
         retried_steps: c.u64("RetriedSteps").unwrap_or(0),

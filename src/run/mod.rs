@@ -14,6 +14,7 @@ pub mod stop;
 use crate::config::{Boundary, CheckpointCadence, Config, OutputCadence, Scheme as SchemeConfig, SsphDensity};
 use crate::eos::Eos;
 use crate::ic;
+use crate::integrate::absorber::Absorber;
 use crate::io::error::Action;
 use crate::io::IoError;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};
@@ -73,6 +74,9 @@ pub struct RunSummary {
     /// `clamps.energy_injected` relative to the energy the error is measured
     /// against.
     pub energy_injected_relative: f64,
+    /// `clamps.energy_absorbed`, likewise; the error counts it as energy
+    /// that left the scene.
+    pub energy_absorbed_relative: f64,
     /// The shortest stable time step of this process's steps.
     pub min_time_step: f64,
     /// The first rank's timings; `words_sent` summed over ranks.
@@ -415,6 +419,7 @@ fn settings<const D: usize>(c: &Config) -> Settings<D> {
             crate::config::Geometry::Cartesian => Geometry::Cartesian,
             crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(RingKernel::new(c.kernel.kind)),
         },
+        absorber: c.domain.absorbing.as_ref().map(Absorber::new),
     }
 }
 
@@ -594,8 +599,9 @@ fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
         mean_neighbours: sim.mean_gather_neighbours(),
         // The largest rank's.
         peak_memory_bytes: peak_memory().map(|m| comm.max_u64(m)),
-        energy_error: relative(energy1 - energy0, norm),
+        energy_error: relative(energy1 + sim.clamps.energy_absorbed - energy0, norm),
         energy_injected_relative: relative(sim.clamps.energy_injected, norm),
+        energy_absorbed_relative: relative(sim.clamps.energy_absorbed, norm),
         min_time_step,
         timings: Timings {
             words_sent: comm.sum_u64(sim.timings.words_sent),
@@ -872,6 +878,8 @@ impl RunSummary {
             format!("energy_clamps {}", self.clamps.energy),
             format!("energy_injected {:.6e}", self.clamps.energy_injected),
             format!("energy_injected_relative {:.4e}", self.energy_injected_relative),
+            format!("energy_absorbed {:.6e}", self.clamps.energy_absorbed),
+            format!("energy_absorbed_relative {:.4e}", self.energy_absorbed_relative),
             format!("h_max_clamps {}", self.clamps.h_max),
             format!("retried_steps {}", self.clamps.retried_steps),
             format!("min_time_step {:.4e}", self.min_time_step),

@@ -114,6 +114,7 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
         num_part: sim.total as u64,
         // Unknown (NaN) after resuming a checkpoint that did not book it.
         energy_injected: Some(sim.clamps.energy_injected).filter(|e| !e.is_nan()),
+        energy_absorbed: sim.settings.absorber.is_some().then_some(sim.clamps.energy_absorbed),
     };
     let resolved = config.to_ron();
     let prov = Provenance {

@@ -7,7 +7,7 @@ mod distributed;
 
 use crate::eos::{Eos, EquationOfState};
 use crate::ic::calibration::Given;
-use crate::integrate;
+use crate::integrate::{self, absorber::Absorber};
 use crate::kernel::Kernel;
 use crate::parallel::comm::Comm;
 use crate::sph::density::{self, Smoothing};
@@ -34,6 +34,7 @@ pub struct Settings<const D: usize> {
     pub viscosity: Viscosity,
     pub gravity: Option<[f64; D]>,
     pub geometry: Geometry,
+    pub absorber: Option<Absorber<D>>,
 }
 
 /// Seconds spent per part of the step.
@@ -542,6 +543,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.evaluate()?;
         let t = Instant::now();
         integrate::kick(&mut self.state, half, evolve);
+        self.absorb(dt);
         self.timings.integration += t.elapsed().as_secs_f64();
         self.time += dt;
         self.step += 1;
@@ -550,6 +552,25 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             self.raise_negative_energies();
         }
         checked
+    }
+
+    /// Damps the velocities in absorbing layers over the step just taken,
+    /// booking the kinetic energy the layers take.
+    fn absorb(&mut self, dt: f64) {
+        let Some(a) = &self.settings.absorber else { return };
+        let (s, c) = (&self.state, &self.derived.sound_speed);
+        let taken = self.sum(|i| {
+            a.decay(&s.pos[i], c[i], dt).map_or(0.0, |keep| {
+                0.5 * s.mass[i] * (1.0 - keep * keep) * tree::space::dot(&s.vel[i], &s.vel[i])
+            })
+        });
+        self.clamps.energy_absorbed += taken;
+        let s = &mut self.state;
+        (&mut s.vel, &s.pos, c).into_par_iter().for_each(|(v, x, &c)| {
+            if let Some(keep) = a.decay(x, c, dt) {
+                *v = v.map(|v| v * keep);
+            }
+        });
     }
 
     /// Raises the small negative energies `check_state` let through to 0,
@@ -723,6 +744,8 @@ pub struct Clamps {
     pub lowest_energy: f64,
     /// The energy those raises added, Σ m (0 − u) (J).
     pub energy_injected: f64,
+    /// The kinetic energy absorbing layers took out of the scene (J).
+    pub energy_absorbed: f64,
     /// Particle evaluations whose smoothing length was held at `h_max`
     /// (each has fewer neighbours than the kernel asks for).
     pub h_max: u64,

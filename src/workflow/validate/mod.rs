@@ -2,6 +2,7 @@
 //! top-level block has its own module; all independent errors of one pass
 //! are collected before giving up.
 
+mod absorbing;
 mod body;
 mod deposit;
 mod material;

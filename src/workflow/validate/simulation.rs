@@ -1,5 +1,6 @@
 //! `simulation "name" { dimensions, geometry, scheme, kernel, viscosity, domain, gravity }`.
 
+use super::absorbing;
 use super::reader::{self, block_name, BlockReader};
 use crate::config::{Boundary, Domain, Geometry, KernelConfig, Scheme, Smoothing, SsphDensity, Viscosity};
 use crate::kernel::KernelKind;
@@ -111,6 +112,7 @@ pub fn resolve(e: &Entry, diags: &mut Diagnostics) -> Option<Simulation> {
             min: None,
             max: None,
             boundary: default_boundaries(dim, geometry),
+            absorbing: None,
         }),
     };
     let gravity = match gravity_entry {
@@ -312,6 +314,7 @@ fn domain(e: &Entry, dim: usize, geometry: Geometry, diags: &mut Diagnostics) ->
     let min_e = r.get("min");
     let max_e = r.get("max");
     let boundary_e = r.get("boundary");
+    let absorbing_e = r.get("absorbing");
     let boundary = boundary_e.map_or(Some(default_boundaries(dim, geometry)), |b| {
         reader::no_block(b, diags);
         boundaries(b, dim, diags)
@@ -380,5 +383,21 @@ fn domain(e: &Entry, dim: usize, geometry: Geometry, diags: &mut Diagnostics) ->
         );
         return None;
     }
-    Some(Domain { min, max, boundary })
+    let absorbing = match absorbing_e {
+        Some(a) => {
+            let bounds = absorbing::Bounds {
+                min: min.as_deref(),
+                max: max.as_deref(),
+                boundary: &boundary,
+            };
+            Some(absorbing::resolve(a, dim, geometry, &bounds, diags)?)
+        }
+        None => None,
+    };
+    Some(Domain {
+        min,
+        max,
+        boundary,
+        absorbing,
+    })
 }
