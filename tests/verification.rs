@@ -139,6 +139,9 @@ fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
             sel.iter().sum::<f64>() / sel.len() as f64
         };
         let first = snapshot(&dir, 0);
+        // Peak pressures count from the calibrated state, not from the
+        // calibration's rounds (over-dense before them, at the axis).
+        assert_eq!(f64s(&first, "PeakPressure"), f64s(&first, "Pressure"), "{s}");
         let (axis0, bulk0) = (column_mean(&first, 0.0, 0.02), column_mean(&first, 0.1, 0.2));
         let last = snapshot(&dir, 2);
         let axis = column_mean(&last, 0.0, 0.02);

@@ -400,6 +400,8 @@ fn start<const D: usize, K: Kernel<D>, S: Scheme>(
             ic::deposit_energy(&mut sim.state, c, comm).map_err(invalid)?;
             sim.reevaluate().map_err(initial)?;
         }
+        // The calibration's rounds are not part of the run's history.
+        sim.restart_peak_pressures();
     }
     Ok(sim)
 }

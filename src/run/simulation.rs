@@ -205,6 +205,13 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         Ok((rounds, excess))
     }
 
+    /// Peak pressures from the current state on: the largest pressure a
+    /// particle has felt is counted from the start of the run, not from the
+    /// evaluations that set the initial state up.
+    pub fn restart_peak_pressures(&mut self) {
+        self.state.peak_pressure.copy_from_slice(&self.derived.pressure);
+    }
+
     /// Evaluates the forces of the current (unmoved) state afresh.
     pub fn reevaluate(&mut self) -> Result<(), Failure> {
         integrate::predict(&self.state, &mut self.derived, 0.0, true);
