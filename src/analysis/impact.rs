@@ -436,11 +436,12 @@ mod tests {
         (x, m, body)
     }
 
-    #[test]
-    fn contact_gap_and_mixing_on_lattices() {
-        let scene = Scene {
+    /// A 2D scene of unit spacing, radius and densities, the projectile
+    /// centred one above the surface at x = `x`.
+    fn unit_scene(x: f64) -> Scene {
+        Scene {
             dimensions: 2,
-            center: [4.0, 1.0, 0.0],
+            center: [x, 1.0, 0.0],
             radius: 1.0,
             surface: 0.0,
             spacing: 1.0,
@@ -449,7 +450,12 @@ mod tests {
             speed: 5e3,
             rho0: vec![1.0, 1.0],
             symmetry: 1.0,
-        };
+        }
+    }
+
+    #[test]
+    fn contact_gap_and_mixing_on_lattices() {
+        let scene = unit_scene(4.0);
         // Touching lattices: the bottom row is one spacing away, the row
         // above two (not at the interface).
         let (x, m, b) = blocks(1.0);
@@ -468,18 +474,7 @@ mod tests {
 
     #[test]
     fn rim_height_is_the_highest_dense_target_between_one_and_two_crater_radii() {
-        let scene = Scene {
-            dimensions: 2,
-            center: [0.0, 1.0, 0.0],
-            radius: 1.0,
-            surface: 0.0,
-            spacing: 1.0,
-            projectile: 0,
-            target: 1,
-            speed: 5e3,
-            rho0: vec![1.0, 1.0],
-            symmetry: 1.0,
-        };
+        let scene = unit_scene(0.0);
         // Target particles at r = 1, 3, 5 and 9, heights 0.5, 2, 3 and 7;
         // the one at r = 5 is spray (a quarter of its density).
         let x = [1.0, 0.5, 0.0, 3.0, 2.0, 0.0, 5.0, 3.0, 0.0, 9.0, 7.0, 0.0];
@@ -493,18 +488,7 @@ mod tests {
 
     #[test]
     fn mass_ejected_beyond_the_rim_is_target_above_the_surface_moving_up_and_out_past_two_crater_radii() {
-        let scene = Scene {
-            dimensions: 2,
-            center: [0.0, 1.0, 0.0],
-            radius: 1.0,
-            surface: 0.0,
-            spacing: 1.0,
-            projectile: 0,
-            target: 1,
-            speed: 5e3,
-            rho0: vec![1.0, 1.0],
-            symmetry: 1.0,
-        };
+        let scene = unit_scene(0.0);
         // Masses 1, 2, 4, 8, 16, 32: out and up at r = 7; the same at r = 5;
         // moving in; below the surface; falling; projectile.
         let x = [

@@ -6,6 +6,7 @@ use crate::analysis::measure::snapshot_paths;
 use crate::config::Config;
 use crate::error::Error;
 use crate::io::{self, read_snapshot};
+use crate::render::plot::{plot, Axes, Series};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -97,7 +98,6 @@ pub fn analyze(dir: &Path) -> Result<String, Error> {
 /// `impact_ejecta.png` (ejected mass, and the part beyond the rim, against
 /// time).
 fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> Result<(), Error> {
-    use crate::render::plot::{plot, Axes, Series};
     let peak: Vec<(f64, f64)> = profile
         .depth_over_a
         .iter()
@@ -141,63 +141,57 @@ fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> R
         log_y: true,
     };
     plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_peak_pressure.png"))?;
-    let depth: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.crater_depth)).collect();
-    let radius: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.crater_radius)).collect();
-    let rim: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.rim_height)).collect();
+    let crater: [Curve; 3] = [
+        ("depth", |f| f.crater_depth, [31, 119, 180]),
+        ("radius", |f| f.crater_radius, [255, 127, 14]),
+        ("rim height", |f| f.rim_height, [44, 160, 44]),
+    ];
     let title = format!("{name}: crater");
-    let series = [
-        Series {
-            label: "depth",
-            points: &depth,
-            color: [31, 119, 180],
-            line: true,
-        },
-        Series {
-            label: "radius",
-            points: &radius,
-            color: [255, 127, 14],
-            line: true,
-        },
-        Series {
-            label: "rim height",
-            points: &rim,
-            color: [44, 160, 44],
-            line: true,
-        },
+    plot_against_time(frames, &crater, (&title, "m"), &dir.join("impact_crater.png"))?;
+    let ejecta: [Curve; 2] = [
+        ("ejected mass", |f| f.ejected_mass, [148, 103, 189]),
+        (
+            "of it beyond two crater radii, moving out",
+            |f| f.ejected_beyond_rim,
+            [214, 39, 40],
+        ),
     ];
-    let axes = Axes {
-        title: &title,
-        x_label: "time (s)",
-        y_label: "m",
-        log_x: false,
-        log_y: false,
-    };
-    plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_crater.png"))?;
-    let ejected: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.ejected_mass)).collect();
-    let beyond: Vec<(f64, f64)> = frames.iter().map(|f| (f.time, f.ejected_beyond_rim)).collect();
     let title = format!("{name}: target mass above the surface moving upward");
-    let series = [
-        Series {
-            label: "ejected mass",
-            points: &ejected,
-            color: [148, 103, 189],
+    plot_against_time(frames, &ejecta, (&title, "kg"), &dir.join("impact_ejecta.png"))
+}
+
+/// A curve of a frame quantity against time: label, quantity, colour.
+type Curve = (&'static str, fn(&Frame) -> f64, [u8; 3]);
+
+/// Plots `curves` against time on linear axes into `path`.
+fn plot_against_time(
+    frames: &[Frame],
+    curves: &[Curve],
+    (title, y_label): (&str, &str),
+    path: &Path,
+) -> Result<(), Error> {
+    let points: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .map(|(_, quantity, _)| frames.iter().map(|f| (f.time, quantity(f))).collect())
+        .collect();
+    let series: Vec<Series> = curves
+        .iter()
+        .zip(&points)
+        .map(|((label, _, color), points)| Series {
+            label,
+            points,
+            color: *color,
             line: true,
-        },
-        Series {
-            label: "of it beyond two crater radii, moving out",
-            points: &beyond,
-            color: [214, 39, 40],
-            line: true,
-        },
-    ];
+        })
+        .collect();
     let axes = Axes {
-        title: &title,
+        title,
         x_label: "time (s)",
-        y_label: "kg",
+        y_label,
         log_x: false,
         log_y: false,
     };
-    plot(&series, &axes, 720, 480)?.save_png(&dir.join("impact_ejecta.png"))
+    plot(&series, &axes, 720, 480)?.save_png(path)
 }
 
 fn markdown(

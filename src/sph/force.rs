@@ -117,17 +117,7 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
         let aj = g[j] * (w[i] - corr[j] * mass[i]);
         let pair = w[i] * ai * gi + w[j] * aj * gj;
         du_pressure += ai * gi * vdotr;
-        // Viscosity for approaching pairs.
-        let mut visc = 0.0;
-        if vdotr < 0.0 {
-            let wij = vdotr / r;
-            let vsig = av.signal(c[i], c[j], wij);
-            vsig_max = vsig_max.max(vsig);
-            visc = viscous_term(p, av, (i, j), (vsig, wij), (gi, gj));
-            du_visc += 0.5 * visc * vdotr;
-        } else {
-            vsig_max = vsig_max.max(c[i] + c[j]);
-        }
+        let visc = viscosity_of_pair(p, av, (i, j), (vdotr, r), (gi, gj), (&mut vsig_max, &mut du_visc));
         let scale = pair / mass[i] + visc;
         for a in 0..D {
             acc[a] -= scale * dx[a];
@@ -151,6 +141,32 @@ fn viscous_term<const D: usize>(
     let rho_ij = 0.5 * (p.rho[i] + p.rho[j]);
     let pi = av.pi(vsig, wij, rho_ij, 0.5 * (p.limiter[i] + p.limiter[j]));
     p.mass[j] * pi * 0.5 * (gi + gj)
+}
+
+/// The viscosity of pair (i, j) at v_ij·r_ij = `vdotr` and distance `r`:
+/// m_j Π_ij ∇̄W/r for an approaching pair, 0 for a receding one. Raises
+/// `vsig_max` to the pair's signal velocity and adds its heating to
+/// `du_visc`.
+#[inline(always)]
+fn viscosity_of_pair<const D: usize>(
+    p: &Inputs<D>,
+    av: Viscosity,
+    (i, j): (usize, usize),
+    (vdotr, r): (f64, f64),
+    g: (f64, f64),
+    (vsig_max, du_visc): (&mut f64, &mut f64),
+) -> f64 {
+    let c = p.sound_speed;
+    if vdotr < 0.0 {
+        let wij = vdotr / r;
+        let vsig = av.signal(c[i], c[j], wij);
+        *vsig_max = vsig_max.max(vsig);
+        let visc = viscous_term(p, av, (i, j), (vsig, wij), g);
+        *du_visc += 0.5 * visc * vdotr;
+        return visc;
+    }
+    *vsig_max = vsig_max.max(c[i] + c[j]);
+    0.0
 }
 
 /// `pair_sums` for rings (`sph::geometry`). From the Lagrangian with the
@@ -204,16 +220,7 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>>(
         // Grad-h terms, along the planar separation.
         let ch = own * corr[i] * gi + w[j] * g[j] * corr[j] * gj;
         dw_dt -= corr[i] * gi * vdotr;
-        let mut visc = 0.0;
-        if vdotr < 0.0 {
-            let wij = vdotr / r;
-            let vsig = av.signal(c[i], c[j], wij);
-            vsig_max = vsig_max.max(vsig);
-            visc = viscous_term(p, av, (i, j), (vsig, wij), (gi, gj));
-            du_visc += 0.5 * visc * vdotr;
-        } else {
-            vsig_max = vsig_max.max(c[i] + c[j]);
-        }
+        let visc = viscosity_of_pair(p, av, (i, j), (vdotr, r), (gi, gj), (&mut vsig_max, &mut du_visc));
         for a in 0..D {
             force[a] += ch * dx[a];
             acc_visc[a] -= visc * dx[a];
