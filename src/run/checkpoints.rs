@@ -223,6 +223,7 @@ impl Store {
             Field::f64("PeakPressure", &s.peak_pressure, 1),
         ];
         particles.push(Field::f64("SignalVelocity", &engine.v_signal, 1));
+        particles.push(Field::f64("VelocityDivergence", &engine.div_v, 1));
         // Engine fields are whole on the first rank.
         let tree: &[u32] = if self.comm.is_root() { &engine.tree } else { &[] };
         let engine_fields = [Field::u32("TreeTopology", tree)];
@@ -408,6 +409,11 @@ pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, Engin
         tree: u32s(c.engine_field("TreeTopology")?)?,
         moved_since_sort: c.f64("MovedSinceSort")?,
         v_signal: scalars(c, "SignalVelocity")?,
+        div_v: if c.particle_field("VelocityDivergence").is_ok() {
+            scalars(c, "VelocityDivergence")?
+        } else {
+            Vec::new()
+        },
         first: c.first_row as usize,
         total: c.rows as usize,
     };

@@ -70,6 +70,10 @@ pub struct EngineState {
     pub moved_since_sort: f64,
     /// Signal velocity per particle from the last force evaluation.
     pub v_signal: Vec<f64>,
+    /// ∇·v per particle from the last force evaluation, which the
+    /// volume-change limit on the next step reads; empty from files written
+    /// before it was kept (those resume with the limit unset).
+    pub div_v: Vec<f64>,
     /// Where this rank's particles start in the stored order, and the
     /// number of particles in all.
     pub first: usize,
@@ -252,6 +256,11 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let mut derived = Derived::default();
         derived.resize(n);
         derived.v_signal = engine.v_signal;
+        match engine.div_v.len() {
+            0 => {}
+            k if k == n => derived.div_v = engine.div_v,
+            k => return Err(format!("{k} velocity divergences for {n} particles")),
+        }
         let mut sim = Simulation {
             state,
             derived,
@@ -291,6 +300,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             },
             moved_since_sort: self.moved_since_sort,
             v_signal: self.derived.v_signal.clone(),
+            div_v: self.derived.div_v.clone(),
             first: self.offset,
             total: self.total,
         }
