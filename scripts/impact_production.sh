@@ -23,7 +23,6 @@ extra=()
 decay=(--set "run.end_time=0.9 s" --set "output.every=0.15 s")
 al10=(--set "body.projectile.lattice.spacing=50 m" --set "body.target.lattice.spacing=50 m")
 al20=(--set "body.projectile.lattice.spacing=25 m" --set "body.target.lattice.spacing=25 m")
-want() { [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" $1 "* ]] || [[ " $ONLY " == *" $1_$2 "* ]]; }
 rows=()
 for scheme in disph ssph ssph_continuity; do
   want al_rz_10cppr "$scheme" && run al_rz_10cppr al_on_al_rz "$scheme" "${al10[@]}" "${decay[@]}"

@@ -16,12 +16,15 @@
 # resolution on), docs/results/impacts-resolution.csv (every frame of every
 # run) and the figures in docs/results/impacts-resolution/. About 90 minutes
 # on 2 cores. Writes the runs into results/resolution/ (or $1).
+# ONLY="al_rz_20cppr glass_rz_10cppr_ssph" runs just those (a name, or a
+# name and scheme); the table is built from every run found in the results
+# folder; rows of runs made by another revision are marked stale with it.
 # measures: scripts/impact_resolution.py
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/provenance.sh
 . scripts/lib/impacts.sh
-provenance="$(provenance_line "scripts/impact_resolution.sh${1:+ $1}")"
+provenance="$(provenance_line "${ONLY:+ONLY='$ONLY' }scripts/impact_resolution.sh${1:+ $1}")"
 prepare "${1:-results/resolution}"
 extra=()
 py=$(bash scripts/python-env.sh)
@@ -34,9 +37,9 @@ for cppr in 5 10 20; do
   al_spacing=$((500 / cppr))
   glass_spacing=$(awk -v c="$cppr" 'BEGIN { print 1 / c }')
   for scheme in disph ssph; do
-    run "al_rz_${cppr}cppr" al_on_al_rz "$scheme" "${al[@]}" \
+    want "al_rz_${cppr}cppr" "$scheme" && run "al_rz_${cppr}cppr" al_on_al_rz "$scheme" "${al[@]}" \
       --set "body.projectile.lattice.spacing=$al_spacing m" --set "body.target.lattice.spacing=$al_spacing m"
-    run "glass_rz_${cppr}cppr" glass_on_water_rz "$scheme" "${glass[@]}" \
+    want "glass_rz_${cppr}cppr" "$scheme" && run "glass_rz_${cppr}cppr" glass_on_water_rz "$scheme" "${glass[@]}" \
       --set "body.projectile.lattice.spacing=$glass_spacing mm" --set "body.water.lattice.spacing=$glass_spacing mm"
     runs+=("al_rz_${cppr}cppr $scheme" "glass_rz_${cppr}cppr $scheme")
   done
@@ -57,7 +60,7 @@ mkdir -p docs/results/impacts-resolution
   table_header
   for r in "${runs[@]}"; do
     # shellcheck disable=SC2086
-    row $r
+    if [ -f "$out/${r/ /_}/impact_report.md" ]; then row $r; fi
   done
   echo
   "$py" scripts/impact_resolution.py "$out" docs/results/impacts-resolution.csv docs/results/impacts-resolution

@@ -38,6 +38,10 @@ run() {
   echo "$name $scheme: $(cat "$dir/wall_seconds") s$note"
 }
 
+# want NAME SCHEME: whether $ONLY (run names, or NAME_SCHEME) asks for this
+# run; an empty $ONLY asks for all.
+want() { [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" $1 "* ]] || [[ " $ONLY " == *" $1_$2 "* ]]; }
+
 last() { ls "$1"/snapshot_*.h5 | tail -1; }
 
 # cell DIR KEY: a value of the report's table.
