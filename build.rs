@@ -32,8 +32,11 @@ fn main() {
     let suffix = if dirty && revision != "unknown" { "-dirty" } else { "" };
     println!("cargo:rustc-env=EJECTA_GIT_REVISION={revision}{suffix}");
     // A new commit moves HEAD or the branch it points to; an edit or a
-    // commit of the code changes src/ or the index.
-    for path in [".git/HEAD", ".git/refs/heads", ".git/index", "src"] {
+    // commit of the code changes src/ or the index. Git names the files, so
+    // that worktrees (where .git is a file) and packed refs are followed.
+    let git_paths = ["HEAD", "index", "refs/heads", "packed-refs"]
+        .map(|p| git(&["rev-parse", "--git-path", p]).unwrap_or_else(|| format!(".git/{p}")));
+    for path in git_paths.iter().map(String::as_str).chain(["src"]) {
         if std::path::Path::new(path).exists() {
             println!("cargo:rerun-if-changed={path}");
         }
