@@ -79,9 +79,9 @@ fn total_energy(snap: &ejecta::io::Snapshot) -> f64 {
 
 /// The 3D spherical blast on an axisymmetric (r, z) particle set: the shock
 /// radius away from the axis follows the 3D solution (ξ0 = 1.1517 for
-/// γ = 5/3), and the ring masses conserve the deposited energy. Within 30°
-/// of the axis the front runs ahead (the axis artefact, docs/engine.md); it
-/// is measured and bounded.
+/// γ = 5/3), and the ring masses conserve the deposited energy. Next to the
+/// axis the front runs ahead (the axis artefact, docs/engine.md); it is
+/// measured in 10° bands of polar angle and bounded.
 #[test]
 fn sedov_rz_shock_radius_follows_the_3d_solution() {
     let expected = analysis::sedov_radius(1.0, 1.0, 0.1, 3, 5.0 / 3.0);
@@ -89,34 +89,52 @@ fn sedov_rz_shock_radius_follows_the_3d_solution() {
     // The energy error: 3x the measured −4.0e-4 (SSPH), 2.5x the measured
     // −1.2e-4 (DISPH), with the rings' kernel; +8.7e-5 and +2.0e-3 with the
     // smoothed radius it replaced.
-    for (s, energy_bound) in SCHEMES.into_iter().zip([1.2e-3, 3e-4]) {
+    // The lead of the axis band: measured +3.2 % (SSPH) and +6.1 % (DISPH).
+    for (s, (energy_bound, lead_bound)) in SCHEMES.into_iter().zip([(1.2e-3, 0.04), (3e-4, 0.07)]) {
         let (_t, dir) = run("workflows/verification/sedov_rz.ej", &[&scheme(s)], &[]);
         let snap = snapshot(&dir, 2);
         let r = column(&snap, "Coordinates", 0);
         let z = column(&snap, "Coordinates", 1);
         assert!(r.iter().all(|&r| r >= 0.0), "{s}: a particle crossed the axis");
         let rho = f64s(&snap, "Density");
-        let radius_where = |keep: &dyn Fn(f64, f64) -> bool| {
+        let radius_where = |keep: &dyn Fn(f64, f64) -> bool, per_bin: usize| {
             let (d, p): (Vec<f64>, Vec<f64>) = (0..r.len())
                 .filter(|&i| keep(r[i], r[i].hypot(z[i])))
                 .map(|i| (r[i].hypot(z[i]), rho[i]))
                 .unzip();
-            analysis::shock_radius_binned(&d, &p, 1.0, 64)
+            analysis::shock_radius_binned(&d, &p, 1.0, per_bin)
         };
-        // Polar angle from the axis above or below 30°: r / |x| = sin θ.
-        let off_axis = radius_where(&|r, d| r > 0.5 * d);
-        let near_axis = radius_where(&|r, d| r <= 0.5 * d);
-        let all_angles = radius_where(&|_, _| true);
-        let (err, ahead) = (off_axis / expected - 1.0, near_axis / off_axis - 1.0);
+        // Polar angle from the axis above 30°: r / |x| = sin θ.
+        let off_axis = radius_where(&|r, d| r > 0.5 * d, 64);
+        // Every 10° band of θ holds as many rings per unit of |x| as any
+        // other, so bands binned alike compare like with like, where a band
+        // with fewer particles per bin of a fixed count bins wider and smears
+        // its front outward. 16 per bin is about two spacings at the front.
+        let band_of = |r: f64, d: f64| (((r / d).asin().to_degrees() / 10.0) as usize).min(8);
+        let bands: Vec<f64> = (0..9)
+            .map(|k| radius_where(&|r, d| band_of(r, d) == k, 16) / expected - 1.0)
+            .collect();
+        let off_bands = &bands[3..];
+        let off_mean = off_bands.iter().sum::<f64>() / off_bands.len() as f64;
+        let lead = bands[0] - off_mean;
+        let err = off_axis / expected - 1.0;
         let energy = total_energy(&snap) - 1.0;
+        let listed: Vec<String> = bands.iter().map(|b| format!("{:+.2}%", 100.0 * b)).collect();
         println!(
-            "sedov_rz {s}: shock radius off the axis {off_axis:.4} vs {expected:.4} ({:+.2}%), within 30° of it {:+.2}% further, at all angles {:+.2}%; energy error {energy:+.1e}",
+            "sedov_rz {s}: shock radius off the axis {off_axis:.4} vs {expected:.4} ({:+.2}%); by 10° band from the axis {}; the axis band leads the bands beyond 30° by {:+.2}%; energy error {energy:+.1e}",
             100.0 * err,
-            100.0 * ahead,
-            100.0 * (all_angles / expected - 1.0)
+            listed.join(" "),
+            100.0 * lead
         );
         assert!(err.abs() < 0.023, "{s}: radius {off_axis} vs {expected}");
-        assert!(ahead.abs() < 0.05, "{s}: the front near the axis is {ahead} ahead");
+        assert!(
+            off_bands.iter().all(|b| b.abs() < 0.03),
+            "{s}: bands beyond 30° {bands:?}"
+        );
+        assert!(
+            lead.abs() < lead_bound,
+            "{s}: the front next to the axis leads by {lead}"
+        );
         assert!(energy.abs() < energy_bound, "{s}: energy error {energy}");
     }
 }
