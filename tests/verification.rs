@@ -192,6 +192,71 @@ fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
     }
 }
 
+/// The first step of a smooth, isotropic bump of internal energy on the
+/// axis of a uniform (r, z) gas, against the exact acceleration
+/// −(γ−1)∇u: the deposit's weights are the cubic spline
+/// f(q) = (1−q)³ − 4(½−q)³₊ of q = |x|/R, so u = E f(q)/Σ_j f(q_j) m_j
+/// above the ambient. Columns three to eight spacings out follow it; the
+/// column next to the axis is pushed along z faster than they are and out
+/// from the axis far harder than the exact radial component (the axis
+/// artefact, docs/engine.md). Both are measured and bounded.
+#[test]
+fn axisymmetric_pressure_gradient_next_to_the_axis() {
+    // Measured: the bulk's a_z over the exact 0.9900 (SSPH) and 1.0087
+    // (DISPH), its radial error −0.0071 and +0.0067 of |a|; the axis
+    // column's lead over the bulk along z +3.55 % and +3.29 %, and its
+    // outward push beyond the exact radial component 0.368 and 0.372 of |a|.
+    for (s, (lead_bound, push_bound)) in SCHEMES.into_iter().zip([(0.045, 0.42), (0.045, 0.42)]) {
+        let (_t, dir) = run("tests/data/workflows/axis_gradient_rz.ej", &[&scheme(s)], &[]);
+        let (first, next) = (snapshot(&dir, 0), snapshot(&dir, 1));
+        let (r, z) = (column(&first, "Coordinates", 0), column(&first, "Coordinates", 1));
+        let (mass, v) = (f64s(&first, "Masses"), f64s(&next, "Velocities"));
+        let (radius, spacing, dt) = (0.2, 0.01, next.header.time);
+        let q: Vec<f64> = (0..r.len()).map(|i| r[i].hypot(z[i]) / radius).collect();
+        let shape = |q: f64| {
+            if q < 1.0 {
+                (1.0 - q).powi(3) - 4.0 * (0.5 - q).max(0.0).powi(3)
+            } else {
+                0.0
+            }
+        };
+        let slope = |q: f64| {
+            if q < 1.0 {
+                -3.0 * (1.0 - q).powi(2) + 12.0 * (0.5 - q).max(0.0).powi(2)
+            } else {
+                0.0
+            }
+        };
+        let total: f64 = (0..r.len()).map(|i| shape(q[i]) * mass[i]).sum();
+        // The exact acceleration along x̂ = (r, z)/|x|, outward positive.
+        let exact = |i: usize| -(2.0 / 3.0) * slope(q[i]) / (total * radius);
+        // Rings where the gradient is strong, in columns [lo, hi) of spacings.
+        let mean_over = |lo: f64, hi: f64, f: &dyn Fn(usize) -> f64| {
+            let picked: Vec<f64> = (0..r.len())
+                .filter(|&i| (0.3..0.8).contains(&q[i]) && (lo * spacing..hi * spacing).contains(&r[i]))
+                .map(f)
+                .collect();
+            picked.iter().sum::<f64>() / picked.len() as f64
+        };
+        let along_z = |i: usize| v[3 * i + 1] / dt / (exact(i) * z[i] / (q[i] * radius));
+        let push = |i: usize| (v[3 * i] / dt - exact(i) * r[i] / (q[i] * radius)) / exact(i);
+        let bulk = mean_over(3.0, 9.0, &along_z);
+        let lead = mean_over(0.0, 1.0, &along_z) / bulk - 1.0;
+        let (push_axis, push_bulk) = (mean_over(0.0, 1.0, &push), mean_over(3.0, 9.0, &push));
+        println!(
+            "axis_gradient_rz {s}: bulk a_z / exact {bulk:.4}; axis column a_z leads it by {:+.2}%; outward push beyond the exact radial component, in |a|: axis column {push_axis:+.3}, bulk {push_bulk:+.4}",
+            100.0 * lead
+        );
+        assert!((bulk - 1.0).abs() < 0.02, "{s}: bulk a_z / exact {bulk}");
+        assert!(push_bulk.abs() < 0.01, "{s}: bulk radial error {push_bulk}");
+        assert!(lead.abs() < lead_bound, "{s}: the axis column leads by {lead}");
+        assert!(
+            push_axis.abs() < push_bound,
+            "{s}: the axis column is pushed out by {push_axis}"
+        );
+    }
+}
+
 /// Mirror boundaries: the 2D Sedov blast on the quarter of its box behind
 /// two mirror planes through the centre gives the full box's shock radius.
 #[test]
