@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{column, f64s, run, snapshot};
+use common::{column, f64s, run, snapshot, snapshots};
 use ejecta::analysis;
 use ejecta::analysis::measure::shock_plateau;
 use ejecta::analysis::measure::Measure;
@@ -141,11 +141,14 @@ fn sedov_rz_shock_radius_follows_the_3d_solution() {
 
 /// A uniform gas at rest in (r, z): the summed density of the column next
 /// to the axis matches the bulk (the masses are calibrated against the
-/// rings' sums, docs/engine.md), the flow stays quiet, and the axis
-/// column's density drifts by a bounded amount as the lattice relaxes.
+/// rings' sums, docs/engine.md), and the axis column's density drifts by a
+/// bounded amount as the lattice relaxes. The gas does not stay at rest:
+/// the column next to the axis starts pushed out from it (the axis
+/// artefact) and rings against the next one until the viscosity damps it,
+/// so the largest speed is taken over every snapshot, not only the last.
 #[test]
 fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
-    for s in SCHEMES {
+    for (s, peak_bound) in SCHEMES.into_iter().zip([0.04, 0.04]) {
         let (_t, dir) = run("tests/data/workflows/rest_rz.ej", &[&scheme(s)], &[]);
         let column_mean = |snap: &ejecta::io::Snapshot, lo: f64, hi: f64| {
             let (r, z) = (column(snap, "Coordinates", 0), column(snap, "Coordinates", 1));
@@ -156,28 +159,38 @@ fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
                 .collect();
             sel.iter().sum::<f64>() / sel.len() as f64
         };
+        // Inside the region the rarefactions from the free surfaces have
+        // not reached by t = 0.2 (c0 t = 0.26 from |z|, r = 0.8).
+        let speed_inside = |snap: &ejecta::io::Snapshot| {
+            let (r, z) = (column(snap, "Coordinates", 0), column(snap, "Coordinates", 1));
+            let v = f64s(snap, "Velocities");
+            (0..r.len())
+                .filter(|&i| r[i] < 0.3 && z[i].abs() < 0.3)
+                .map(|i| v[3 * i].hypot(v[3 * i + 1]))
+                .fold(0.0f64, f64::max)
+        };
         let first = snapshot(&dir, 0);
         // Peak pressures count from the calibrated state, not from the
         // calibration's rounds (over-dense before them, at the axis).
         assert_eq!(f64s(&first, "PeakPressure"), f64s(&first, "Pressure"), "{s}");
         let (axis0, bulk0) = (column_mean(&first, 0.0, 0.02), column_mean(&first, 0.1, 0.2));
-        let last = snapshot(&dir, 2);
+        let count = snapshots(&dir) as u32;
+        let last = snapshot(&dir, count - 1);
         let axis = column_mean(&last, 0.0, 0.02);
-        // Inside the region the rarefactions from the free surfaces have
-        // not reached by t = 0.2 (c0 t = 0.26 from |z|, r = 0.8).
-        let (r, z) = (column(&last, "Coordinates", 0), column(&last, "Coordinates", 1));
+        let (peak, peak_time) = (1..count)
+            .map(|k| {
+                let snap = snapshot(&dir, k);
+                (speed_inside(&snap), snap.header.time)
+            })
+            .fold((0.0f64, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+        let vmax = speed_inside(&last);
         let v = f64s(&last, "Velocities");
-        let vmax = (0..r.len())
-            .filter(|&i| r[i] < 0.3 && z[i].abs() < 0.3)
-            .map(|i| v[3 * i].hypot(v[3 * i + 1]))
-            .fold(0.0f64, f64::max);
-        let vmax_all = (0..r.len())
-            .map(|i| v[3 * i].hypot(v[3 * i + 1]))
-            .fold(0.0f64, f64::max);
+        let vmax_all = v.chunks(3).map(|c| c[0].hypot(c[1])).fold(0.0f64, f64::max);
         let c0 = (5.0f64 / 3.0).sqrt();
         println!(
-            "rest_rz {s}: axis/bulk density at t = 0 1{:+.3e}, axis density at t = 0.2 {axis:.4}, max speed {:.2e} c0 inside, {:.2e} c0 over all",
+            "rest_rz {s}: axis/bulk density at t = 0 1{:+.3e}, axis density at t = 0.2 {axis:.4}; max speed inside {:.2e} c0 at t = {peak_time:.2}, {:.2e} c0 at t = 0.2 ({:.2e} c0 over all)",
             axis0 / bulk0 - 1.0,
+            peak / c0,
             vmax / c0,
             vmax_all / c0
         );
@@ -186,9 +199,10 @@ fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
         let start = if s == "ssph" { 1e-6 } else { 1e-12 };
         assert!((axis0 / bulk0 - 1.0).abs() < start, "{s}: axis {axis0} bulk {bulk0}");
         // After the relaxation near the axis: measured 0.9944 (SSPH) and
-        // 0.9943 (DISPH), at most 5.5e-4 c0 inside.
+        // 0.9943 (DISPH), at most 5.5e-4 c0 inside at t = 0.2.
         assert!((axis - 1.0).abs() < 0.008, "{s}: axis column density {axis}");
-        assert!(vmax < 1.5e-3 * c0, "{s}: max speed {vmax}");
+        assert!(vmax < 1.5e-3 * c0, "{s}: max speed {vmax} at t = 0.2");
+        assert!(peak < peak_bound * c0, "{s}: max speed {peak} at t = {peak_time}");
     }
 }
 
