@@ -148,7 +148,7 @@ fn sedov_rz_shock_radius_follows_the_3d_solution() {
 /// so the largest speed is taken over every snapshot, not only the last.
 #[test]
 fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
-    for (s, peak_bound) in SCHEMES.into_iter().zip([0.04, 0.04]) {
+    for s in SCHEMES {
         let (_t, dir) = run("tests/data/workflows/rest_rz.ej", &[&scheme(s)], &[]);
         let column_mean = |snap: &ejecta::io::Snapshot, lo: f64, hi: f64| {
             let (r, z) = (column(snap, "Coordinates", 0), column(snap, "Coordinates", 1));
@@ -202,7 +202,8 @@ fn axisymmetric_gas_at_rest_has_uniform_density_up_to_the_axis() {
         // 0.9943 (DISPH), at most 5.5e-4 c0 inside at t = 0.2.
         assert!((axis - 1.0).abs() < 0.008, "{s}: axis column density {axis}");
         assert!(vmax < 1.5e-3 * c0, "{s}: max speed {vmax} at t = 0.2");
-        assert!(peak < peak_bound * c0, "{s}: max speed {peak} at t = {peak_time}");
+        // The ringing: measured 2.90e-2 c0 (SSPH) and 2.87e-2 c0 (DISPH) at t = 0.01.
+        assert!(peak < 0.04 * c0, "{s}: max speed {peak} at t = {peak_time}");
     }
 }
 
@@ -220,12 +221,13 @@ fn axisymmetric_pressure_gradient_next_to_the_axis() {
     // (DISPH), its radial error −0.0071 and +0.0067 of |a|; the axis
     // column's lead over the bulk along z +3.55 % and +3.29 %, and its
     // outward push beyond the exact radial component 0.368 and 0.372 of |a|.
-    for (s, (lead_bound, push_bound)) in SCHEMES.into_iter().zip([(0.045, 0.42), (0.045, 0.42)]) {
+    for s in SCHEMES {
         let (_t, dir) = run("tests/data/workflows/axis_gradient_rz.ej", &[&scheme(s)], &[]);
         let (first, next) = (snapshot(&dir, 0), snapshot(&dir, 1));
         let (r, z) = (column(&first, "Coordinates", 0), column(&first, "Coordinates", 1));
         let (mass, v) = (f64s(&first, "Masses"), f64s(&next, "Velocities"));
-        let (radius, spacing, dt) = (0.2, 0.01, next.header.time);
+        // The workflow's deposit (E = 1, R = 0.2) and lattice spacing.
+        let (energy, radius, spacing, dt) = (1.0, 0.2, 0.01, next.header.time);
         let q: Vec<f64> = (0..r.len()).map(|i| r[i].hypot(z[i]) / radius).collect();
         let shape = |q: f64| {
             if q < 1.0 {
@@ -243,7 +245,7 @@ fn axisymmetric_pressure_gradient_next_to_the_axis() {
         };
         let total: f64 = (0..r.len()).map(|i| shape(q[i]) * mass[i]).sum();
         // The exact acceleration along x̂ = (r, z)/|x|, outward positive.
-        let exact = |i: usize| -(2.0 / 3.0) * slope(q[i]) / (total * radius);
+        let exact = |i: usize| -(2.0 / 3.0) * energy * slope(q[i]) / (total * radius);
         // Rings where the gradient is strong, in columns [lo, hi) of spacings.
         let mean_over = |lo: f64, hi: f64, f: &dyn Fn(usize) -> f64| {
             let picked: Vec<f64> = (0..r.len())
@@ -263,9 +265,9 @@ fn axisymmetric_pressure_gradient_next_to_the_axis() {
         );
         assert!((bulk - 1.0).abs() < 0.02, "{s}: bulk a_z / exact {bulk}");
         assert!(push_bulk.abs() < 0.01, "{s}: bulk radial error {push_bulk}");
-        assert!(lead.abs() < lead_bound, "{s}: the axis column leads by {lead}");
+        assert!(lead.abs() < 0.045, "{s}: the axis column leads by {lead}");
         assert!(
-            push_axis.abs() < push_bound,
+            push_axis.abs() < 0.42,
             "{s}: the axis column is pushed out by {push_axis}"
         );
     }
