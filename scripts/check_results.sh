@@ -5,22 +5,57 @@
 #   - the table has no provenance line;
 #   - it was made from a tree with uncommitted changes ("-dirty");
 #   - its revision is not in this clone (unknown, or cut off by a shallow clone);
-#   - the measured code changed between its revision and HEAD: src/, workflows/,
-#     the generating script and the inputs it names on a "# measures:" line.
+#   - the measured code changed between its revision and HEAD: src/, Cargo.toml,
+#     Cargo.lock, the generating script with the inputs it names on a
+#     "# measures:" line, and the workflows its runs read (measured_paths).
 # The fix is to regenerate the table with the command its provenance names.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 
-# measured_paths COMMAND: what the table's numbers depend on.
+# measured_paths COMMAND: what the table's numbers depend on: the code
+# (src/, Cargo.toml, Cargo.lock); the generating script, the libraries it
+# sources and the inputs it names on a "# measures:" line; and the workflows
+# its runs read (workflow_inputs). `ejecta study [PLAN]` reads its plan
+# (default workflows/study) and the workflows the plan's campaigns name.
 measured_paths() {
-  local script
-  echo src workflows
+  local script plan
+  echo src Cargo.toml Cargo.lock
+  if [[ $1 == "ejecta study"* ]]; then
+    plan=$(awk '{ for (i = 3; i <= NF; i++) if ($i !~ /^-/ && $(i - 1) != "--jobs") { print $i; exit } }' <<< "$1")
+    plan=${plan:-workflows/study}
+    echo "$plan"
+    workflow_inputs "$plan"
+    return 0
+  fi
   script=$(grep -o 'scripts/[A-Za-z0-9_./-]*\.sh' <<< "$1" | head -1)
-  [ -n "$script" ] || return 0
+  [ -n "$script" ] || { echo workflows; return 0; }
   echo "$script"
-  [ -f "$script" ] || return 0
-  grep -o 'scripts/lib/[a-z_]*\.sh' "$script" | grep -v provenance.sh
-  sed -n 's/^# measures: *//p' "$script"
+  [ -f "$script" ] || { echo workflows; return 0; }
+  local -a inputs
+  # shellcheck disable=SC2207
+  inputs=($(grep -o 'scripts/lib/[a-z_]*\.sh' "$script" | grep -v provenance.sh) $(sed -n 's/^# measures: *//p' "$script"))
+  printf '%s\n' ${inputs[@]+"${inputs[@]}"}
+  workflow_inputs "$script" ${inputs[@]+"${inputs[@]}"}
+}
+
+# workflow_inputs PATH...: the workflow files that the files at PATH (or
+# under it) read: every literal workflows/….ej or .ejc path they contain;
+# for a script that sources scripts/lib/impacts.sh, the scene of each
+# `run NAME SCENE` (workflows/impacts/SCENE.ej); for a campaign (.ejc), the
+# `workflow "…"` it names, relative to itself.
+workflow_inputs() {
+  local f
+  while IFS= read -r f; do
+    grep -hoE '(^|[^A-Za-z0-9_./-])workflows/[A-Za-z0-9_./-]*\.ejc?' "$f" | sed 's/^[^w]//'
+    if grep -q 'scripts/lib/impacts\.sh' "$f"; then
+      grep -o '\(^\|[;&|]\) *run [^ ]* [a-z0-9_]*' "$f" | awk '{ print "workflows/impacts/" $NF ".ej" }'
+    fi
+    if [[ $f == *.ejc ]]; then
+      sed -n 's/^ *workflow "\([^"]*\)".*/\1/p' "$f" | while IFS= read -r w; do
+        realpath -m --relative-to=. "$(dirname "$f")/$w"
+      done
+    fi
+  done < <(find "$@" -type f 2>/dev/null) | sort -u
 }
 
 # check TABLE: prints why the table is stale and returns 1, or returns 0.
