@@ -15,13 +15,13 @@ cd "$(dirname "$0")/.."
 # measured_paths COMMAND: what the table's numbers depend on: the code
 # (src/, Cargo.toml, Cargo.lock); the generating script, the libraries it
 # sources and the inputs it names on a "# measures:" line; and the workflows
-# its runs read (workflow_inputs). `ejecta study [PLAN]` reads its plan
-# (default workflows/study) and the workflows the plan's campaigns name.
+# its runs read (workflow_inputs). `ejecta study` reads its plan (--plan,
+# default workflows/study) and the workflows the plan's campaigns name.
 measured_paths() {
   local script plan
   echo src Cargo.toml Cargo.lock
   if [[ $1 == "ejecta study"* ]]; then
-    plan=$(awk '{ for (i = 3; i <= NF; i++) if ($i !~ /^-/ && $(i - 1) != "--jobs") { print $i; exit } }' <<< "$1")
+    plan=$(sed -n 's/.*--plan[ =]\([^ ]*\).*/\1/p' <<< "$1")
     plan=${plan:-workflows/study}
     echo "$plan"
     workflow_inputs "$plan"

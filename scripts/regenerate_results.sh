@@ -9,6 +9,7 @@
 #                                        table's wall column) after a release build
 #   docs/results/impacts-production.md   scripts/impact_production.sh   about 30 min (27 min of runs)
 #   docs/results/impacts-resolution.md   scripts/impact_resolution.sh   about 90 min (5228 s on an AMD EPYC)
+#   docs/results/impacts-crater.md       scripts/impact_crater.sh       about 45 min
 #   docs/results/speed-accuracy.md       ejecta study --jobs 2          about 20 min (2462 s of runs
 #                                        over 2 jobs); with --quick about 30 s
 # --quick runs `ejecta study --quick` (24 runs) instead of the full study;
@@ -37,6 +38,7 @@ timed docs/results/stability.md scripts/stability.sh
 timed docs/results/impacts.md scripts/seed_figures.sh
 timed docs/results/impacts-production.md scripts/impact_production.sh
 timed docs/results/impacts-resolution.md scripts/impact_resolution.sh
+timed docs/results/impacts-crater.md scripts/impact_crater.sh
 cargo build --release --locked -q
 timed docs/results/speed-accuracy.md target/release/ejecta study "${study[@]}"
 scripts/check_results.sh
