@@ -7,7 +7,8 @@
 #   - its revision is not in this clone (unknown, or cut off by a shallow clone);
 #   - the measured code changed between its revision and HEAD: src/, Cargo.toml,
 #     Cargo.lock, the generating script with the inputs it names on a
-#     "# measures:" line, and the workflows its runs read (measured_paths).
+#     "# measures:" line, and the workflows its runs read (measured_paths);
+#     changes of comment lines alone do not count (changed_since).
 # The fix is to regenerate the table with the command its provenance names.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -58,6 +59,19 @@ workflow_inputs() {
   done < <(find "$@" -type f 2>/dev/null) | sort -u
 }
 
+# changed_since REV PATH...: the files under PATH whose code changed between
+# REV and HEAD. A change of comment lines only (`//` in Rust, `#` in
+# scripts and workflows) changes no result, so it does not count.
+changed_since() {
+  local rev=$1 f comment
+  shift
+  git diff --name-only "$rev" HEAD -- "$@" | while IFS= read -r f; do
+    comment='^[[:space:]]*#'
+    [[ $f == *.rs ]] && comment='^[[:space:]]*//'
+    if [ -n "$(git diff --numstat -I "$comment" "$rev" HEAD -- "$f")" ]; then echo "$f"; fi
+  done
+}
+
 # check TABLE: prints why the table is stale and returns 1, or returns 0.
 check() {
   local table=$1 line rev command changed
@@ -85,7 +99,7 @@ check() {
     return 1
   fi
   # shellcheck disable=SC2046
-  changed=$(git diff --name-only "$rev" HEAD -- $(measured_paths "$command"))
+  changed=$(changed_since "$rev" $(measured_paths "$command"))
   if [ -n "$changed" ]; then
     echo "$table: the measured code changed since revision $rev:"
     sed 's/^/    /' <<< "$changed"

@@ -5,7 +5,7 @@
 # floor), with DISPH, SSPH and SSPH with continuity density; regenerates
 # docs/results/impacts-crater.md: each run's diagnostics (as in
 # docs/results/impacts-production.md) and its crater depth, radius and rim
-# height against time. About 45 minutes on 2 cores. Writes into
+# height against time. About 80 minutes on 2 cores. Writes into
 # results/crater/ (or $1). ONLY="glass_rz_crater_ssph" runs just that one.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -9,7 +9,7 @@
 #                                        table's wall column) after a release build
 #   docs/results/impacts-production.md   scripts/impact_production.sh   about 30 min (27 min of runs)
 #   docs/results/impacts-resolution.md   scripts/impact_resolution.sh   about 90 min (5228 s on an AMD EPYC)
-#   docs/results/impacts-crater.md       scripts/impact_crater.sh       about 45 min
+#   docs/results/impacts-crater.md       scripts/impact_crater.sh       about 80 min (4748 s on an AMD EPYC)
 #   docs/results/speed-accuracy.md       ejecta study --jobs 2          about 20 min (2462 s of runs
 #                                        over 2 jobs); with --quick about 30 s
 # --quick runs `ejecta study --quick` (24 runs) instead of the full study;
