@@ -1,0 +1,151 @@
+//! `scripts/check_results.sh` in a throw-away git repository: a results
+//! table stays current while nothing its numbers depend on changes, and
+//! goes stale, naming the file, when something does.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// A git command in `dir`, with a fixed identity so that commits work on a
+/// machine without one.
+fn git(dir: &Path, args: &[&str]) -> Output {
+    let o = Command::new("git")
+        .args(args)
+        .current_dir(dir)
+        .env("GIT_AUTHOR_NAME", "ejecta")
+        .env("GIT_AUTHOR_EMAIL", "ejecta@localhost")
+        .env("GIT_COMMITTER_NAME", "ejecta")
+        .env("GIT_COMMITTER_EMAIL", "ejecta@localhost")
+        .output()
+        .expect("git runs");
+    assert!(
+        o.status.success(),
+        "git {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn write(dir: &Path, file: &str, text: &str) {
+    let path = dir.join(file);
+    std::fs::create_dir_all(path.parent().expect("a parent")).expect("mkdir");
+    std::fs::write(path, text).expect("write");
+}
+
+fn commit(dir: &Path, message: &str) -> String {
+    git(dir, &["add", "-A"]);
+    git(dir, &["commit", "-q", "-m", message]);
+    let o = git(dir, &["rev-parse", "--short=12", "HEAD"]);
+    String::from_utf8_lossy(&o.stdout).trim().to_string()
+}
+
+/// The check's exit code and what it printed.
+fn check(dir: &Path) -> (i32, String) {
+    let o = Command::new("bash")
+        .arg("scripts/check_results.sh")
+        .current_dir(dir)
+        .output()
+        .expect("bash runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (o.status.code().unwrap_or(-1), text)
+}
+
+/// A project with one generator that runs one of two impact scenes, and
+/// its table made at the first commit.
+fn project(dir: &Path) {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/check_results.sh");
+    write(
+        dir,
+        "scripts/check_results.sh",
+        &std::fs::read_to_string(script).expect("the check"),
+    );
+    write(dir, "Cargo.toml", "[package]\nname = \"p\"\n");
+    write(dir, "Cargo.lock", "");
+    write(
+        dir,
+        "src/lib.rs",
+        "/// Adds.\n#[inline]\npub fn add(a: f64) -> f64 {\n    a + 1.0\n}\n",
+    );
+    write(dir, "scripts/lib/impacts.sh", "run() { :; }\n");
+    write(
+        dir,
+        "scripts/gen.sh",
+        "# Runs the crater.\n. scripts/lib/impacts.sh\nrun crater glass_crater disph\n",
+    );
+    write(
+        dir,
+        "workflows/impacts/glass_crater.ej",
+        "# The crater.\nrun { end_time 1 us }\n",
+    );
+    write(dir, "workflows/impacts/other.ej", "run { end_time 1 us }\n");
+    git(dir, &["init", "-q"]);
+    let made = commit(dir, "code");
+    let line = format!("Provenance: revision {made}, 2026-12-21T00:00:00Z, 2 cores (cpu), command: `scripts/gen.sh`");
+    write(dir, "docs/results/table.md", &format!("# Table\n\n{line}\n"));
+    commit(dir, "table");
+}
+
+#[test]
+fn a_table_goes_stale_only_when_what_it_measures_changes() {
+    let tmp = tempfile::tempdir().expect("temporary directory");
+    let dir = tmp.path();
+    project(dir);
+    assert_eq!(check(dir).0, 0, "{}", check(dir).1);
+
+    // A workflow the generator does not run, and comment lines of what it
+    // does read, leave the table current.
+    write(dir, "workflows/impacts/other.ej", "run { end_time 2 us }\n");
+    write(
+        dir,
+        "workflows/impacts/glass_crater.ej",
+        "# The crater, to 1 us.\nrun { end_time 1 us }\n",
+    );
+    write(
+        dir,
+        "scripts/gen.sh",
+        "# Runs the crater scene.\n. scripts/lib/impacts.sh\nrun crater glass_crater disph\n",
+    );
+    write(
+        dir,
+        "src/lib.rs",
+        "/// Adds one.\n#[inline]\npub fn add(a: f64) -> f64 {\n    a + 1.0\n}\n",
+    );
+    let quiet = commit(dir, "comments and an unread workflow");
+    let (code, text) = check(dir);
+    assert_eq!(code, 0, "{text}");
+
+    // Its scene, found through `run NAME SCENE`, goes stale by a code line.
+    write(
+        dir,
+        "workflows/impacts/glass_crater.ej",
+        "# The crater, to 1 us.\nrun { end_time 3 us }\n",
+    );
+    commit(dir, "scene");
+    let (code, text) = check(dir);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("workflows/impacts/glass_crater.ej"), "{text}");
+    assert!(!text.contains("other.ej"), "{text}");
+
+    // A Rust attribute is code even though it starts with `#`.
+    git(dir, &["checkout", "-q", &quiet]);
+    write(
+        dir,
+        "src/lib.rs",
+        "/// Adds one.\n#[inline(never)]\npub fn add(a: f64) -> f64 {\n    a + 1.0\n}\n",
+    );
+    commit(dir, "attribute");
+    let (code, text) = check(dir);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("src/lib.rs"), "{text}");
+
+    // So are the dependencies.
+    git(dir, &["checkout", "-q", &quiet]);
+    write(dir, "Cargo.lock", "# locked\n[[package]]\n");
+    commit(dir, "lock");
+    let (code, text) = check(dir);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("Cargo.lock"), "{text}");
+}
