@@ -53,6 +53,14 @@ fn check(dir: &Path) -> (i32, String) {
     (o.status.code().unwrap_or(-1), text)
 }
 
+/// Checks out `base`, writes `text` into `file`, commits it and checks.
+fn edit_from(dir: &Path, base: &str, file: &str, text: &str) -> (i32, String) {
+    git(dir, &["checkout", "-q", base]);
+    write(dir, file, text);
+    commit(dir, file);
+    check(dir)
+}
+
 /// A project with one generator that runs one of two impact scenes, and
 /// its table made at the first commit.
 fn project(dir: &Path) {
@@ -118,34 +126,20 @@ fn a_table_goes_stale_only_when_what_it_measures_changes() {
     assert_eq!(code, 0, "{text}");
 
     // Its scene, found through `run NAME SCENE`, goes stale by a code line.
-    write(
-        dir,
-        "workflows/impacts/glass_crater.ej",
-        "# The crater, to 1 us.\nrun { end_time 3 us }\n",
-    );
-    commit(dir, "scene");
-    let (code, text) = check(dir);
+    let scene = "# The crater, to 1 us.\nrun { end_time 3 us }\n";
+    let (code, text) = edit_from(dir, &quiet, "workflows/impacts/glass_crater.ej", scene);
     assert_eq!(code, 1, "{text}");
     assert!(text.contains("workflows/impacts/glass_crater.ej"), "{text}");
     assert!(!text.contains("other.ej"), "{text}");
 
     // A Rust attribute is code even though it starts with `#`.
-    git(dir, &["checkout", "-q", &quiet]);
-    write(
-        dir,
-        "src/lib.rs",
-        "/// Adds one.\n#[inline(never)]\npub fn add(a: f64) -> f64 {\n    a + 1.0\n}\n",
-    );
-    commit(dir, "attribute");
-    let (code, text) = check(dir);
+    let attribute = "/// Adds one.\n#[inline(never)]\npub fn add(a: f64) -> f64 {\n    a + 1.0\n}\n";
+    let (code, text) = edit_from(dir, &quiet, "src/lib.rs", attribute);
     assert_eq!(code, 1, "{text}");
     assert!(text.contains("src/lib.rs"), "{text}");
 
     // So are the dependencies.
-    git(dir, &["checkout", "-q", &quiet]);
-    write(dir, "Cargo.lock", "# locked\n[[package]]\n");
-    commit(dir, "lock");
-    let (code, text) = check(dir);
+    let (code, text) = edit_from(dir, &quiet, "Cargo.lock", "# locked\n[[package]]\n");
     assert_eq!(code, 1, "{text}");
     assert!(text.contains("Cargo.lock"), "{text}");
 }
