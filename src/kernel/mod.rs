@@ -178,36 +178,75 @@ macro_rules! impl_kernel {
 }
 use impl_kernel;
 
-/// Run-time selection of a kernel (e.g. from a configuration file).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum KernelKind {
-    CubicSpline,
-    QuinticSpline,
-    WendlandC2,
-    WendlandC4,
-    WendlandC6,
+/// Code generic over the kernel, run with the kernel a run-time
+/// [`KernelKind`] names (`KernelKind::visit`).
+pub trait KernelVisitor {
+    type Output;
+    fn visit<K: Kernel<1> + Kernel<2> + Kernel<3>>(self) -> Self::Output;
 }
 
-/// Looks up an associated constant of the kernel type for `kind` in dimension `dim`.
-macro_rules! kind_const {
-    ($kind:expr, $dim:expr, $c:ident) => {{
-        fn get<K: Kernel<1> + Kernel<2> + Kernel<3>>(dim: usize) -> f64 {
-            match dim {
-                1 => <K as Kernel<1>>::$c,
-                2 => <K as Kernel<2>>::$c,
-                3 => <K as Kernel<3>>::$c,
-                _ => panic!("kernel dimension must be 1, 2 or 3, got {dim}"),
+/// `KernelKind`, its names, default η and dispatch, from one list: a line
+/// per kernel, with its type, configuration name and default η = h/Δx.
+macro_rules! kernel_kinds {
+    ($($kind:ident $name:literal eta $eta:literal),+ $(,)?) => {
+        /// Run-time selection of a kernel (e.g. from a configuration file).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum KernelKind {
+            $($kind,)+
+        }
+
+        impl KernelKind {
+            /// All kernels, in declaration order.
+            pub const ALL: [KernelKind; [$($name),+].len()] = [$(KernelKind::$kind),+];
+
+            /// Configuration name (identical to the serde name).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(KernelKind::$kind => $name,)+
+                }
+            }
+
+            /// Default η = h/Δx, giving neighbour numbers in the range the
+            /// kernel is stable in (Dehnen & Aly 2012).
+            pub fn default_eta(self) -> f64 {
+                match self {
+                    $(KernelKind::$kind => $eta,)+
+                }
+            }
+
+            /// Runs `v` with this kernel's type.
+            pub fn visit<V: KernelVisitor>(self, v: V) -> V::Output {
+                match self {
+                    $(KernelKind::$kind => v.visit::<$kind>(),)+
+                }
             }
         }
-        match $kind {
-            KernelKind::CubicSpline => get::<CubicSpline>($dim),
-            KernelKind::QuinticSpline => get::<QuinticSpline>($dim),
-            KernelKind::WendlandC2 => get::<WendlandC2>($dim),
-            KernelKind::WendlandC4 => get::<WendlandC4>($dim),
-            KernelKind::WendlandC6 => get::<WendlandC6>($dim),
+    };
+}
+
+// Default η: about 48, 73, 100, 185 and 360 neighbours in 3D.
+kernel_kinds! {
+    CubicSpline "cubic_spline" eta 1.2348,
+    QuinticSpline "quintic_spline" eta 1.2,
+    WendlandC2 "wendland_c2" eta 1.5,
+    WendlandC4 "wendland_c4" eta 1.6,
+    WendlandC6 "wendland_c6" eta 1.8,
+}
+
+/// `(GAMMA, NORM)` of a kernel in `dim` dimensions.
+struct Constants(usize);
+
+impl KernelVisitor for Constants {
+    type Output = (f64, f64);
+    fn visit<K: Kernel<1> + Kernel<2> + Kernel<3>>(self) -> (f64, f64) {
+        match self.0 {
+            1 => (<K as Kernel<1>>::GAMMA, <K as Kernel<1>>::NORM),
+            2 => (<K as Kernel<2>>::GAMMA, <K as Kernel<2>>::NORM),
+            3 => (<K as Kernel<3>>::GAMMA, <K as Kernel<3>>::NORM),
+            dim => panic!("kernel dimension must be 1, 2 or 3, got {dim}"),
         }
-    }};
+    }
 }
 
 /// Volume of the unit ball in `dim` dimensions: 2, π, 4π/3.
@@ -221,26 +260,6 @@ fn unit_ball_volume(dim: usize) -> f64 {
 }
 
 impl KernelKind {
-    /// All kernels, in declaration order.
-    pub const ALL: [KernelKind; 5] = [
-        KernelKind::CubicSpline,
-        KernelKind::QuinticSpline,
-        KernelKind::WendlandC2,
-        KernelKind::WendlandC4,
-        KernelKind::WendlandC6,
-    ];
-
-    /// Configuration name (identical to the serde name).
-    pub fn name(self) -> &'static str {
-        match self {
-            KernelKind::CubicSpline => "cubic_spline",
-            KernelKind::QuinticSpline => "quintic_spline",
-            KernelKind::WendlandC2 => "wendland_c2",
-            KernelKind::WendlandC4 => "wendland_c4",
-            KernelKind::WendlandC6 => "wendland_c6",
-        }
-    }
-
     /// Inverse of [`KernelKind::name`].
     pub fn from_name(s: &str) -> Option<KernelKind> {
         Self::ALL.into_iter().find(|k| k.name() == s)
@@ -251,7 +270,7 @@ impl KernelKind {
     /// # Panics
     /// If `dim` is not 1, 2 or 3.
     pub fn gamma(self, dim: usize) -> f64 {
-        kind_const!(self, dim, GAMMA)
+        self.visit(Constants(dim)).0
     }
 
     /// Normalisation `C_D` in `dim` dimensions (the kernel's `NORM`).
@@ -259,7 +278,7 @@ impl KernelKind {
     /// # Panics
     /// If `dim` is not 1, 2 or 3.
     pub fn norm(self, dim: usize) -> f64 {
-        kind_const!(self, dim, NORM)
+        self.visit(Constants(dim)).1
     }
 
     /// Expected number of neighbours inside the support for `h = η Δx` on a

@@ -18,7 +18,7 @@ use crate::ic;
 use crate::integrate::absorber::Absorber;
 use crate::io::error::Action;
 use crate::io::IoError;
-use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};
+use crate::kernel::{Kernel, KernelVisitor};
 use crate::sph::density::Smoothing;
 use crate::sph::geometry::{Geometry, RingKernel};
 use crate::sph::{Disph, Failure, Scheme, Ssph};
@@ -255,23 +255,41 @@ fn in_pool(workflow: &Workflow, options: &RunOptions, plan: &Plan) -> Result<Run
 
 fn dispatch(workflow: &Workflow, options: &RunOptions, plan: &Plan) -> Result<RunSummary, RunError> {
     let c = &workflow.config;
-    macro_rules! by_kernel {
-        ($d:literal) => {
-            match c.kernel.kind {
-                KernelKind::CubicSpline => by_scheme::<$d, CubicSpline>(workflow, options, plan),
-                KernelKind::QuinticSpline => by_scheme::<$d, QuinticSpline>(workflow, options, plan),
-                KernelKind::WendlandC2 => by_scheme::<$d, WendlandC2>(workflow, options, plan),
-                KernelKind::WendlandC4 => by_scheme::<$d, WendlandC4>(workflow, options, plan),
-                KernelKind::WendlandC6 => by_scheme::<$d, WendlandC6>(workflow, options, plan),
-            }
-        };
-    }
+    let run = ByScheme {
+        workflow,
+        options,
+        plan,
+    };
     match c.dimensions {
-        1 => by_kernel!(1),
-        2 => by_kernel!(2),
-        _ => by_kernel!(3),
+        1 => c.kernel.kind.visit(InDimension::<1>(run)),
+        2 => c.kernel.kind.visit(InDimension::<2>(run)),
+        _ => c.kernel.kind.visit(InDimension::<3>(run)),
     }
 }
+
+/// What `by_scheme` runs.
+#[derive(Clone, Copy)]
+struct ByScheme<'a> {
+    workflow: &'a Workflow,
+    options: &'a RunOptions,
+    plan: &'a Plan,
+}
+
+/// `by_scheme` in `D` dimensions, for the kernel a visit names.
+struct InDimension<'a, const D: usize>(ByScheme<'a>);
+
+macro_rules! in_dimension {
+    ($($d:literal),+) => {$(
+        impl KernelVisitor for InDimension<'_, $d> {
+            type Output = Result<RunSummary, RunError>;
+            fn visit<K: Kernel<1> + Kernel<2> + Kernel<3>>(self) -> Self::Output {
+                let ByScheme { workflow, options, plan } = self.0;
+                by_scheme::<$d, K>(workflow, options, plan)
+            }
+        }
+    )+};
+}
+in_dimension!(1, 2, 3);
 
 fn by_scheme<const D: usize, K: Kernel<D>>(
     workflow: &Workflow,

@@ -1,5 +1,6 @@
 use super::driver::start;
 use super::*;
+use crate::kernel::WendlandC4;
 use crate::parallel::comm::Comm;
 
 /// A Sod tube on 300 particles, DISPH, at t = 0.

@@ -19,8 +19,7 @@
 //! η_i = Σ_j m_j W_ij over the particles and their images across the axis,
 //! which keeps h of the order of the ring's cross-section (`sph::density`).
 
-use crate::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};
-use crate::kernel::{Kernel, KernelKind};
+use crate::kernel::{Kernel, KernelKind, KernelVisitor};
 use std::f64::consts::PI;
 
 /// The geometry as the engine uses it.
@@ -76,16 +75,14 @@ impl RingKernel {
     /// The ring kernel built from the 3D form of `kind`, with the support
     /// of its 2D form (axisymmetric runs are two-dimensional).
     pub fn new(kind: KernelKind) -> Self {
-        fn of<K: Kernel<2> + Kernel<3>>() -> RingKernel {
-            RingKernel::build(<K as Kernel<2>>::GAMMA, <K as Kernel<3>>::NORM, <K as Kernel<3>>::shape)
+        struct Of;
+        impl KernelVisitor for Of {
+            type Output = RingKernel;
+            fn visit<K: Kernel<1> + Kernel<2> + Kernel<3>>(self) -> RingKernel {
+                RingKernel::build(<K as Kernel<2>>::GAMMA, <K as Kernel<3>>::NORM, <K as Kernel<3>>::shape)
+            }
         }
-        match kind {
-            KernelKind::CubicSpline => of::<CubicSpline>(),
-            KernelKind::QuinticSpline => of::<QuinticSpline>(),
-            KernelKind::WendlandC2 => of::<WendlandC2>(),
-            KernelKind::WendlandC4 => of::<WendlandC4>(),
-            KernelKind::WendlandC6 => of::<WendlandC6>(),
-        }
+        kind.visit(Of)
     }
 
     fn build(gamma: f64, norm: f64, shape: fn(f64) -> (f64, f64)) -> Self {
@@ -288,6 +285,7 @@ fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::WendlandC2;
 
     /// ∫∫ K(x_i; r_j, z_j) 2π r_j dr_j dz_j over the rings around x_i.
     fn volume_integral(k: &RingKernel, ri: f64, support: f64) -> f64 {

@@ -22,18 +22,6 @@ pub struct Simulation {
 /// Default DISPH exponent: Y = p ΔV, the pressure-energy form (Hopkins 2013).
 pub const DISPH_ALPHA: f64 = 1.0;
 
-/// Default η = h/Δx per kernel, giving neighbour numbers in the range each
-/// kernel is stable in (Dehnen & Aly 2012): about 48, 73, 100, 185 and 360 in 3D.
-pub fn default_eta(kind: KernelKind) -> f64 {
-    match kind {
-        KernelKind::CubicSpline => 1.2348,
-        KernelKind::QuinticSpline => 1.2,
-        KernelKind::WendlandC2 => 1.5,
-        KernelKind::WendlandC4 => 1.6,
-        KernelKind::WendlandC6 => 1.8,
-    }
-}
-
 /// Whether a simulation name is plain: it names the output and checkpoint
 /// directories, so it must not climb out of them, hide them or hold a
 /// separator or control character.
@@ -84,7 +72,7 @@ pub fn resolve(e: &Entry, diags: &mut Diagnostics) -> Option<Simulation> {
     let kernel = r.get("kernel").map_or(
         Some(KernelConfig {
             kind: KernelKind::CubicSpline,
-            smoothing: Smoothing::Eta(default_eta(KernelKind::CubicSpline)),
+            smoothing: Smoothing::Eta(KernelKind::CubicSpline.default_eta()),
             h_min: None,
             h_max: None,
         }),
@@ -195,7 +183,7 @@ fn scheme(e: &Entry, diags: &mut Diagnostics) -> Option<Scheme> {
 fn kernel(e: &Entry, diags: &mut Diagnostics) -> Option<KernelConfig> {
     let names: Vec<&str> = KernelKind::ALL.iter().map(|k| k.name()).collect();
     let kind = reader::word(e, &names, diags).and_then(KernelKind::from_name);
-    let mut smoothing = kind.map(|k| Smoothing::Eta(default_eta(k)));
+    let mut smoothing = kind.map(|k| Smoothing::Eta(k.default_eta()));
     let (mut h_min, mut h_max) = (None, None);
     if let Some(block) = &e.block {
         let mut r = BlockReader::new(block, "`kernel`", diags);
