@@ -204,9 +204,7 @@ fn region(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Region> {
             let c = r
                 .require("center", "(...)", diags)
                 .and_then(|x| reader::vector(x, Dim::LENGTH, dim, diags));
-            let rad = r
-                .require("radius", "500 m", diags)
-                .and_then(|x| reader::positive(x, Dim::LENGTH, diags));
+            let rad = r.positive("radius", "500 m", Dim::LENGTH, diags);
             Some(Region::Sphere {
                 center: c?,
                 radius: rad?,
@@ -220,12 +218,8 @@ fn region(e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option<Region> {
             let axis = axis_e
                 .and_then(|x| reader::vector(x, Dim::NONE, dim, diags))
                 .and_then(|a| unit_vector(a, axis_e.expect("read"), diags));
-            let rad = r
-                .require("radius", "500 m", diags)
-                .and_then(|x| reader::positive(x, Dim::LENGTH, diags));
-            let len = r
-                .require("length", "1 km", diags)
-                .and_then(|x| reader::positive(x, Dim::LENGTH, diags));
+            let rad = r.positive("radius", "500 m", Dim::LENGTH, diags);
+            let len = r.positive("length", "1 km", Dim::LENGTH, diags);
             Some(Region::Cylinder {
                 center: c?,
                 axis: axis?,

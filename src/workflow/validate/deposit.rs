@@ -23,9 +23,7 @@ fn resolve(name: &str, e: &Entry, dim: usize, diags: &mut Diagnostics) -> Option
     let energy = r
         .require("energy", "1.0", diags)
         .and_then(|x| reader::positive(x, energy_dim, diags));
-    let radius = r
-        .require("radius", "0.02", diags)
-        .and_then(|x| reader::positive(x, Dim::LENGTH, diags));
+    let radius = r.positive("radius", "0.02", Dim::LENGTH, diags);
     r.finish(diags);
     Some(Deposit {
         name: name.to_string(),

@@ -101,15 +101,9 @@ fn resolve(name: &str, e: &Entry, diags: &mut Diagnostics) -> Option<Material> {
             }))
         }
         "murnaghan" => {
-            let rho0 = r
-                .require("rho0", "1000 kg/m3", diags)
-                .and_then(|x| reader::positive(x, Dim::DENSITY, diags));
-            let k0 = r
-                .require("K0", "2.2 GPa", diags)
-                .and_then(|x| reader::positive(x, Dim::PRESSURE, diags));
-            let n = r
-                .require("n", "7", diags)
-                .and_then(|x| reader::positive(x, Dim::NONE, diags));
+            let rho0 = r.positive("rho0", "1000 kg/m3", Dim::DENSITY, diags);
+            let k0 = r.positive("K0", "2.2 GPa", Dim::PRESSURE, diags);
+            let n = r.positive("n", "7", Dim::NONE, diags);
             Some(Eos::Murnaghan(Murnaghan {
                 rho0: rho0?,
                 k0: k0?,
@@ -129,18 +123,10 @@ fn resolve(name: &str, e: &Entry, diags: &mut Diagnostics) -> Option<Material> {
 
 /// `eos mie_gruneisen { rho0 .. c0 .. s .. gamma0 .. }`.
 fn mie_gruneisen(r: &mut BlockReader, diags: &mut Diagnostics) -> Option<MieGruneisen> {
-    let rho0 = r
-        .require("rho0", "2703 kg/m3", diags)
-        .and_then(|x| reader::positive(x, Dim::DENSITY, diags));
-    let c0 = r
-        .require("c0", "5240 m/s", diags)
-        .and_then(|x| reader::positive(x, Dim::VELOCITY, diags));
-    let s = r
-        .require("s", "1.40", diags)
-        .and_then(|x| reader::positive(x, Dim::NONE, diags));
-    let gamma0 = r
-        .require("gamma0", "1.97", diags)
-        .and_then(|x| reader::positive(x, Dim::NONE, diags));
+    let rho0 = r.positive("rho0", "2703 kg/m3", Dim::DENSITY, diags);
+    let c0 = r.positive("c0", "5240 m/s", Dim::VELOCITY, diags);
+    let s = r.positive("s", "1.40", Dim::NONE, diags);
+    let gamma0 = r.positive("gamma0", "1.97", Dim::NONE, diags);
     Some(MieGruneisen {
         rho0: rho0?,
         c0: c0?,

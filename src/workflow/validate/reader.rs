@@ -63,6 +63,12 @@ impl<'a> BlockReader<'a> {
         e
     }
 
+    /// The positive quantity of dimension `dim` under `key`, reported as
+    /// missing (with `example` as the hint) or invalid otherwise.
+    pub fn positive(&mut self, key: &'static str, example: &str, dim: Dim, diags: &mut Diagnostics) -> Option<f64> {
+        self.require(key, example, diags).and_then(|x| positive(x, dim, diags))
+    }
+
     /// Reports every entry no validator asked for.
     pub fn finish(self, diags: &mut Diagnostics) {
         for (e, used) in self.entries.iter().zip(&self.used) {

@@ -22,9 +22,7 @@ fn block_of<'e>(e: &'e Entry, example: &str, diags: &mut Diagnostics) -> Option<
 pub fn run(e: &Entry, diags: &mut Diagnostics) -> Option<Run> {
     let block = block_of(e, "run { end_time 0.2 }", diags)?;
     let mut r = BlockReader::new(block, "`run`", diags);
-    let end_time = r
-        .require("end_time", "0.2", diags)
-        .and_then(|x| reader::positive(x, Dim::TIME, diags));
+    let end_time = r.positive("end_time", "0.2", Dim::TIME, diags);
     let cfl = r.get("cfl").map_or(Some(CFL), |x| {
         reader::check(
             x,
