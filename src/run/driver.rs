@@ -100,6 +100,8 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
                 energy_initial: energy(&run.sim),
                 last_dt: 0.0,
             };
+            // The wall-clock cadence counts from the first snapshot on.
+            run.last_checkpoint = Instant::now();
         }
         run.already_complete = plan.resume.is_some() && run.complete();
         if run.already_complete && comm.is_root() {
