@@ -2,7 +2,7 @@
 //!
 //! Front end ([`workflow`]) → resolved configuration ([`config`]) → engine
 //! ([`run`]): the engine ([`tree`], [`integrate`], [`io`], [`parallel`]) is
-//! generic; the physics ([`sph`], [`eos`], [`kernel`]) plugs into it.
+//! generic; the physics ([`sph`], [`eos`], [`kernel`], [`physics`]) plugs into it.
 //! [`analysis`] and [`render`] work on the snapshots it writes; [`campaign`]
 //! and [`study`] run matrices of workflows and weigh their cost and accuracy.
 
@@ -22,6 +22,7 @@ pub mod io;
 pub mod kernel;
 pub mod materials;
 pub mod parallel;
+pub mod physics;
 pub mod render;
 pub mod run;
 pub mod sph;

@@ -11,9 +11,9 @@
 use ejecta::eos::Eos;
 use ejecta::kernel::{Kernel, WendlandC2};
 use ejecta::parallel::decomposition::balance;
+use ejecta::physics::viscosity::Viscosity;
 use ejecta::sph::density::{self, Smoothing};
 use ejecta::sph::particles::{Derived, State};
-use ejecta::sph::viscosity::Viscosity;
 use ejecta::sph::{force, Disph, Scheme, Ssph};
 use ejecta::tree::{bounding_box, morton_order, Space, Tree};
 use std::path::Path;

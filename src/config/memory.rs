@@ -5,8 +5,8 @@
 use super::{summary, Config};
 
 /// Bytes per particle besides its neighbour list: the `State` fields
-/// (72 + 24 D), the `Derived` fields (140 + 8 D) and the tree and sort
-/// buffers (128).
+/// (72 + 24 D), the `Derived` fields (124 + 8 D, `physics::plan`) and 144
+/// bytes of tree, sort and step buffers, calibrated below.
 fn fixed_bytes(dim: usize) -> f64 {
     340.0 + 32.0 * dim as f64
 }

@@ -171,7 +171,7 @@ pub struct Domain {
 }
 
 /// Sponge layers of one width inside chosen faces: waves that enter them
-/// are damped out instead of reflected (`integrate::absorber`).
+/// are damped out instead of reflected (`physics::absorber`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Absorbing {
     /// Depth of each layer, from its face inwards (m).

@@ -169,6 +169,11 @@ pub fn summary(c: &Config) -> String {
         physics.push("absorbing layers");
     }
     let _ = writeln!(s, "  physics     {}", physics.join(", "));
+    let modules: Vec<String> = crate::physics::plan(c)
+        .iter()
+        .map(|(name, bytes)| format!("{name} {bytes} B"))
+        .collect();
+    let _ = writeln!(s, "  modules     {} (bytes per particle)", modules.join(", "));
     if let Some(g) = &c.gravity {
         let _ = writeln!(s, "  gravity     {} m/s2", vec_str(g));
     }

@@ -38,15 +38,7 @@ impl EquationOfState for IdealGas {
             });
         }
         let u = p / ((self.gamma - 1.0) * rho);
-        if u >= 0.0 && u.is_finite() {
-            Ok(u)
-        } else {
-            Err(EosError::NoInternalEnergy {
-                eos: NAME,
-                pressure: p,
-                density: rho,
-            })
-        }
+        EosError::energy_or_none(NAME, u, p, rho)
     }
 }
 

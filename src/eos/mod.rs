@@ -182,6 +182,22 @@ pub enum EosError {
     },
 }
 
+impl EosError {
+    /// `u` if it is an internal energy (finite, >= 0); otherwise the
+    /// refusal of `eos` to give pressure `p` at density `rho`.
+    pub(crate) fn energy_or_none(eos: &'static str, u: f64, p: f64, rho: f64) -> Result<f64, EosError> {
+        if u >= 0.0 && u.is_finite() {
+            Ok(u)
+        } else {
+            Err(EosError::NoInternalEnergy {
+                eos,
+                pressure: p,
+                density: rho,
+            })
+        }
+    }
+}
+
 impl fmt::Display for EosError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {

@@ -39,15 +39,7 @@ impl EquationOfState for StiffenedGas {
             });
         }
         let u = (p + self.gamma * self.p_inf) / ((self.gamma - 1.0) * rho);
-        if u >= 0.0 && u.is_finite() {
-            Ok(u)
-        } else {
-            Err(EosError::NoInternalEnergy {
-                eos: NAME,
-                pressure: p,
-                density: rho,
-            })
-        }
+        EosError::energy_or_none(NAME, u, p, rho)
     }
 }
 

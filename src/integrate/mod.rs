@@ -11,10 +11,8 @@
 //! step from taking it below zero; u_c is 1 % of c0² for condensed matter
 //! (whose cold energies may dip slightly below 0) and 0 for gases. For an
 //! ideal gas this is weaker than the volume-change limit; it binds only in
-//! violent, cavitating expansion. Absorbing layers (`absorber`) damp the
-//! state after each step.
-
-pub mod absorber;
+//! violent, cavitating expansion. Absorbing layers (`physics::absorber`)
+//! damp the state after each step.
 
 use crate::sph::particles::{Derived, State};
 use crate::tree::space::dot;

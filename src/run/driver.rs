@@ -279,6 +279,7 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
             mean_neighbours: sim.mean_gather_neighbours(),
             // The largest rank's.
             peak_memory_bytes: peak_memory().map(|m| comm.max_u64(m)),
+            module_bytes: crate::physics::held(&sim.settings.modules, &sim.state, &sim.derived, sim.state.len()),
             energy_error: relative(energy(sim) + sim.clamps.energy_absorbed - energy0, norm),
             energy_injected_relative: relative(sim.clamps.energy_injected, norm),
             energy_absorbed_relative: relative(sim.clamps.energy_absorbed, norm),
@@ -394,9 +395,9 @@ pub(super) fn start<const D: usize, K: Kernel<D>, S: Scheme>(
             ic::deposit_energy(&mut sim.state, c, comm).map_err(invalid)?;
             sim.reevaluate().map_err(initial)?;
         }
-        // The calibration's rounds are not part of the run's history.
-        sim.restart_peak_pressures();
     }
+    // The calibration's rounds are not part of the run's history.
+    sim.begin();
     Ok(sim)
 }
 

@@ -15,7 +15,6 @@ pub mod stop;
 use crate::config::{Boundary, CheckpointCadence, Config, OutputCadence, Scheme as SchemeConfig, SsphDensity};
 use crate::eos::Eos;
 use crate::ic;
-use crate::integrate::absorber::Absorber;
 use crate::io::error::Action;
 use crate::io::IoError;
 use crate::kernel::{Kernel, KernelVisitor};
@@ -70,6 +69,9 @@ pub struct RunSummary {
     pub mean_neighbours: f64,
     /// Peak resident memory of the process, where the OS reports it.
     pub peak_memory_bytes: Option<u64>,
+    /// Bytes per particle the particle fields of each module hold at the
+    /// end of the run (the hydrodynamics first; the first rank's).
+    pub module_bytes: Vec<(&'static str, f64)>,
     pub energy_error: f64,
     /// `clamps.energy_injected` relative to the energy the error is measured
     /// against.
@@ -371,12 +373,11 @@ fn settings<const D: usize>(c: &Config) -> Settings<D> {
             h_max: c.kernel.h_max.unwrap_or(f64::INFINITY),
         },
         viscosity: (&c.viscosity).into(),
-        gravity: c.gravity.as_ref().map(|g| std::array::from_fn(|a| g[a])),
         geometry: match c.geometry {
             crate::config::Geometry::Cartesian => Geometry::Cartesian,
             crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(RingKernel::new(c.kernel.kind)),
         },
-        absorber: c.domain.absorbing.as_ref().map(Absorber::new),
+        modules: crate::physics::modules(c),
     }
 }
 
@@ -412,11 +413,9 @@ fn check_cadence(c: &Config) -> Result<(), RunError> {
 /// thread count nor the rank count.
 fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) -> f64 {
     let s = &sim.state;
-    let g = sim.settings.gravity;
     sim.sum(|i: usize| {
         let v2: f64 = s.vel[i].iter().map(|v| v * v).sum();
-        let pot = g.map_or(0.0, |g| -(0..D).map(|a| g[a] * s.pos[i][a]).sum::<f64>());
-        s.mass[i] * (0.5 * v2 + s.u[i] + pot)
+        s.mass[i] * (0.5 * v2 + s.u[i] + sim.potential(i))
     })
 }
 
@@ -502,6 +501,9 @@ impl RunSummary {
             format!("retried_steps {}", self.clamps.retried_steps),
             format!("min_time_step {:.4e}", self.min_time_step),
         ];
+        for (module, bytes) in &self.module_bytes {
+            lines.push(format!("bytes_per_particle_{module} {bytes:.1}"));
+        }
         if let Some(cpu) = cpu_seconds() {
             lines.push(format!("cpu_seconds {cpu:.3}"));
         }

@@ -101,9 +101,9 @@ impl<'a> Columns<'a> {
             ("SmoothingLength", by_id(order, &s.h)),
             ("Pressure", pressure),
             ("SoundSpeed", sound_speed),
-            ("PeakPressure", by_id(order, &s.peak_pressure)),
         ];
-        let extra = sim.scheme.output_fields(d).into_iter();
+        let modules = sim.settings.modules.iter().flat_map(|m| m.output_fields(s, d));
+        let extra = modules.chain(sim.scheme.output_fields(d));
         scalars.extend(extra.map(|(n, v)| (n, by_id(order, &v))));
         Columns {
             coords: padded(order, &s.pos),
@@ -155,6 +155,6 @@ fn header<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>, co
         num_part: sim.total as u64,
         // Unknown (NaN) after resuming a checkpoint that did not book it.
         energy_injected: Some(sim.clamps.energy_injected).filter(|e| !e.is_nan()),
-        energy_absorbed: sim.settings.absorber.is_some().then_some(sim.clamps.energy_absorbed),
+        energy_absorbed: config.domain.absorbing.is_some().then_some(sim.clamps.energy_absorbed),
     }
 }

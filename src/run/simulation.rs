@@ -7,13 +7,14 @@ mod distributed;
 
 use crate::eos::{Eos, EquationOfState};
 use crate::ic::calibration::Given;
-use crate::integrate::{self, absorber::Absorber};
+use crate::integrate;
 use crate::kernel::Kernel;
 use crate::parallel::comm::Comm;
+use crate::physics::viscosity::Viscosity;
+use crate::physics::{Modules, StepEnd};
 use crate::sph::density::{self, Smoothing};
 use crate::sph::geometry::Geometry;
 use crate::sph::particles::{Derived, State};
-use crate::sph::viscosity::Viscosity;
 use crate::sph::{force, Failure, Scheme};
 use crate::tree::{self, Neighbours, Space, Tree};
 use rayon::prelude::*;
@@ -27,14 +28,14 @@ const SKIN: f64 = 1.06;
 /// fraction of the mean support since the last sort.
 const RESORT_FRACTION: f64 = 0.02;
 
-#[derive(Clone, Debug)]
 pub struct Settings<const D: usize> {
     pub cfl: f64,
     pub smoothing: Smoothing,
+    /// The viscosity's pair term, which the force pass evaluates.
     pub viscosity: Viscosity,
-    pub gravity: Option<[f64; D]>,
     pub geometry: Geometry,
-    pub absorber: Option<Absorber<D>>,
+    /// The scene's physics modules (`physics::modules`), called in order.
+    pub modules: Modules<D>,
 }
 
 /// Seconds spent per part of the step.
@@ -209,11 +210,17 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         Ok((rounds, excess))
     }
 
-    /// Peak pressures from the current state on: the largest pressure a
-    /// particle has felt is counted from the start of the run, not from the
-    /// evaluations that set the initial state up.
-    pub fn restart_peak_pressures(&mut self) {
-        self.state.peak_pressure.copy_from_slice(&self.derived.pressure);
+    /// Starts the modules on the state the set-up left (`Module::begin`).
+    pub fn begin(&mut self) {
+        for m in &self.settings.modules {
+            m.begin(&mut self.state, &self.derived);
+        }
+    }
+
+    /// Specific potential energy of particle `i` in the modules' fields.
+    pub fn potential(&self, i: usize) -> f64 {
+        let x = &self.state.pos[i];
+        self.settings.modules.iter().fold(0.0, |p, m| p + m.potential(x))
     }
 
     /// Evaluates the forces of the current (unmoved) state afresh.
@@ -433,7 +440,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     }
 
     /// After the density pass: the h_max count, the scheme's closure
-    /// (pressure, sound speed, force coefficient) and the viscosity limiter.
+    /// (pressure, sound speed, force coefficient) and the modules.
     fn close_density(&mut self) {
         let (s, d) = (&mut self.state, &mut self.derived);
         let h_max = self.settings.smoothing.h_max;
@@ -452,25 +459,16 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         if !self.scheme.evolves_density() {
             s.rho.copy_from_slice(&d.rho);
         }
-        let av = self.settings.viscosity;
-        (&mut d.av_limiter, &d.div_v, &d.curl_v, &d.sound_speed, &s.h)
-            .into_par_iter()
-            .for_each(|(l, div, curl, c, h)| *l = av.limiter(*div, *curl, *c, *h));
+        for m in &self.settings.modules {
+            m.after_density(s, d);
+        }
     }
 
-    /// After the force pass: external gravity and the peak pressures.
+    /// After the force pass: the modules, on the new rates.
     fn finish_forces(&mut self) {
-        let (s, d) = (&mut self.state, &self.derived);
-        if let Some(g) = self.settings.gravity {
-            s.acc.par_iter_mut().for_each(|a| {
-                for k in 0..D {
-                    a[k] += g[k];
-                }
-            });
+        for m in &self.settings.modules {
+            m.after_forces(&mut self.state, &self.derived);
         }
-        (&mut s.peak_pressure, &d.pressure)
-            .into_par_iter()
-            .for_each(|(peak, p)| *peak = peak.max(*p));
     }
 
     /// The stable time step and the index of the particle that sets it.
@@ -560,49 +558,26 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.evaluate()?;
         let t = Instant::now();
         integrate::kick(&mut self.state, half, evolve);
-        self.absorb(dt);
-        self.timings.integration += t.elapsed().as_secs_f64();
         self.time += dt;
         self.step += 1;
         let checked = self.agree(check_state(&self.state, &self.energy_scale));
         if checked.is_ok() {
-            self.raise_negative_energies();
+            self.end_step(dt);
         }
+        self.timings.integration += t.elapsed().as_secs_f64();
         checked
     }
 
-    /// Damps the velocities in absorbing layers over the step just taken,
-    /// booking the kinetic energy the layers take.
-    fn absorb(&mut self, dt: f64) {
-        let Some(a) = &self.settings.absorber else { return };
-        let (s, c) = (&self.state, &self.derived.sound_speed);
-        let taken = self.sum(|i| {
-            a.decay(&s.pos[i], c[i], dt).map_or(0.0, |keep| {
-                0.5 * s.mass[i] * (1.0 - keep * keep) * tree::space::dot(&s.vel[i], &s.vel[i])
-            })
-        });
-        self.clamps.energy_absorbed += taken;
-        let s = &mut self.state;
-        (&mut s.vel, &s.pos, c).into_par_iter().for_each(|(v, x, &c)| {
-            if let Some(keep) = a.decay(x, c, dt) {
-                *v = v.map(|v| v * keep);
-            }
-        });
-    }
-
-    /// Raises the small negative energies `check_state` let through to 0,
-    /// counting them and booking the energy Σ m (0 − u) this adds.
-    fn raise_negative_energies(&mut self) {
-        let s = &self.state;
-        let count = self.comm.sum_u64(s.u.par_iter().filter(|u| **u < 0.0).count() as u64);
-        if count == 0 {
-            return;
+    /// The modules' updates after a step of `dt` that passed its checks.
+    fn end_step(&mut self, dt: f64) {
+        let mut end = StepEnd {
+            dt,
+            comm: &self.comm,
+            book: &mut self.clamps,
+        };
+        for m in &self.settings.modules {
+            m.after_step(&mut self.state, &self.derived, &mut end);
         }
-        let lowest = s.u.par_iter().copied().reduce(|| 0.0, f64::min);
-        self.clamps.energy_injected += self.sum(|i| -s.mass[i] * s.u[i].min(0.0));
-        self.clamps.energy += count;
-        self.clamps.lowest_energy = self.clamps.lowest_energy.min(self.comm.min_f64(lowest));
-        self.state.u.par_iter_mut().filter(|u| **u < 0.0).for_each(|u| *u = 0.0);
     }
 
     /// One outcome for every rank: the failure at the lowest global index,
@@ -717,7 +692,7 @@ fn check_finite<const D: usize>(s: &State<D>, d: &Derived<D>) -> Result<(), Fail
 
 /// Positivity and finiteness of the evolved state after a step. Cold
 /// condensed matter may dip below u = 0 under tension; such energies are
-/// raised to 0 afterwards (`Simulation::raise_negative_energies`), unless
+/// raised to 0 afterwards (`physics::energy_floor`), unless
 /// they fall below −1 % of c0², which is a failure like any negative
 /// energy in a gas.
 fn check_state<const D: usize>(s: &State<D>, energy_scale: &[f64]) -> Result<(), Failure> {

@@ -166,6 +166,32 @@ macro_rules! particle_arrays {
                 $( $crate::sph::arrays::permuted(&mut self.$f, order); )+
             }
 
+            /// Bytes per particle of the field `name`, if this structure declares it.
+            pub fn field_size(name: &str) -> Option<usize> {
+                match name {
+                    $( stringify!($f) => Some(std::mem::size_of::<$elem>()), )+
+                    _ => None,
+                }
+            }
+
+            /// Bytes per particle of all the fields.
+            pub fn particle_bytes() -> usize {
+                0 $( + std::mem::size_of::<$elem>() )+
+            }
+
+            /// Bytes the field `name` holds now (its allocation), if declared.
+            pub fn held_bytes(&self, name: &str) -> Option<usize> {
+                match name {
+                    $( stringify!($f) => Some(self.$f.capacity() * std::mem::size_of::<$elem>()), )+
+                    _ => None,
+                }
+            }
+
+            /// Bytes all the fields hold now.
+            pub fn total_held_bytes(&self) -> usize {
+                0 $( + self.$f.capacity() * std::mem::size_of::<$elem>() )+
+            }
+
             /// Words per particle in `push_record`.
             pub fn record_words() -> usize {
                 0 $( + <$elem as $crate::sph::arrays::Element>::WORDS )+

@@ -5,8 +5,8 @@
 
 use super::geometry::{RingKernel, RingPair};
 use super::particles::{Derived, State};
-use super::viscosity::Viscosity;
 use crate::kernel::{Factors, Kernel};
+use crate::physics::viscosity::Viscosity;
 use crate::tree::space::dot;
 use crate::tree::{entry, Neighbours, Space};
 use rayon::prelude::*;

@@ -19,7 +19,6 @@ pub mod force;
 pub mod geometry;
 pub mod particles;
 pub mod ssph;
-pub mod viscosity;
 
 use crate::eos::Eos;
 use particles::{Derived, State};

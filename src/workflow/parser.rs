@@ -32,17 +32,23 @@ struct Parser<'t> {
     too_deep: bool,
 }
 
+impl<'t> Parser<'t> {
+    fn new(tokens: &'t [Token], source: SourceId, len: usize, diags: &'t mut Diagnostics) -> Self {
+        Parser {
+            tokens,
+            pos: 0,
+            end: Span::new(source, len, len),
+            diags,
+            depth: 0,
+            too_deep: false,
+        }
+    }
+}
+
 /// Parses a whole workflow. `len` is the text length, used to locate
 /// "unexpected end of file" errors.
 pub fn parse(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnostics) -> Document {
-    let mut p = Parser {
-        tokens,
-        pos: 0,
-        end: Span::new(source, len, len),
-        diags,
-        depth: 0,
-        too_deep: false,
-    };
+    let mut p = Parser::new(tokens, source, len, diags);
     let mut entries = Vec::new();
     while p.pos < p.tokens.len() && p.diags.len() < MAX_ERRORS {
         if p.peek() == Some(&Tok::RBrace) {
@@ -63,14 +69,7 @@ pub fn parse(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnos
 
 /// Parses one value on its own, as given to `--set key=VALUE`.
 pub fn parse_value(tokens: &[Token], source: SourceId, len: usize, diags: &mut Diagnostics) -> Option<Value> {
-    let mut p = Parser {
-        tokens,
-        pos: 0,
-        end: Span::new(source, len, len),
-        diags,
-        depth: 0,
-        too_deep: false,
-    };
+    let mut p = Parser::new(tokens, source, len, diags);
     let v = p.value()?;
     if let Some(t) = p.tokens.get(p.pos) {
         let span = t.span.to(p.tokens.last().expect("non-empty").span);

@@ -9,7 +9,11 @@
 //! damped, so the layer reflects part of a wave that is long against it
 //! (`workflows/verification/absorbing_1d.ej` measures how much).
 
+use super::{Module, StepEnd};
 use crate::config::{Absorbing, Face};
+use crate::sph::particles::{Derived, State};
+use crate::tree::space::dot;
+use rayon::prelude::*;
 
 /// S: the least reflection of a pulse a sixth of the layer wide, among
 /// S = 3 to 25 and ramps ξ, ξ² and ξ³ (docs/engine.md).
@@ -48,6 +52,29 @@ impl<const D: usize> Absorber<D> {
     pub fn decay(&self, x: &[f64; D], c: f64, dt: f64) -> Option<f64> {
         let sigma = STRENGTH * c / self.width * self.profile(x);
         (sigma > 0.0).then(|| (-sigma * dt).exp())
+    }
+}
+
+impl<const D: usize> Module<D> for Absorber<D> {
+    fn name(&self) -> &'static str {
+        "absorbing_layers"
+    }
+
+    /// Damps the velocities in the layers over the step just taken,
+    /// booking the kinetic energy the layers take.
+    fn after_step(&self, s: &mut State<D>, d: &Derived<D>, step: &mut StepEnd) {
+        let (c, dt) = (&d.sound_speed, step.dt);
+        let taken = crate::parallel::accumulate(s.len(), |i| {
+            self.decay(&s.pos[i], c[i], dt).map_or(0.0, |keep| {
+                0.5 * s.mass[i] * (1.0 - keep * keep) * dot(&s.vel[i], &s.vel[i])
+            })
+        });
+        step.book.energy_absorbed += step.comm.exact_sum(taken);
+        (&mut s.vel, &s.pos, c).into_par_iter().for_each(|(v, x, &c)| {
+            if let Some(keep) = self.decay(x, c, dt) {
+                *v = v.map(|v| v * keep);
+            }
+        });
     }
 }
 

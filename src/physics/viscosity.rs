@@ -1,9 +1,14 @@
 //! Artificial viscosity in the signal-velocity form of Monaghan (1997):
 //! Π_ij = −(α/2) v_sig w_ij / ρ̄_ij for approaching pairs, with
 //! w_ij = v_ij·r_ij/|r_ij| and v_sig = c_i + c_j − β w_ij, limited in shear
-//! flows by the Balsara (1995) switch.
+//! flows by the Balsara (1995) switch. The pair term is evaluated in the
+//! force pass (`sph::force`); as a module it sets each particle's limiter
+//! after the density pass.
 
+use super::Module;
 use crate::config;
+use crate::sph::particles::{Derived, State};
+use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug)]
 pub struct Viscosity {
@@ -48,5 +53,21 @@ impl Viscosity {
     #[inline(always)]
     pub fn pi(&self, vsig: f64, w: f64, rho_mean: f64, limiter: f64) -> f64 {
         -0.5 * self.alpha * vsig * w / rho_mean * limiter
+    }
+}
+
+impl<const D: usize> Module<D> for Viscosity {
+    fn name(&self) -> &'static str {
+        "viscosity"
+    }
+
+    fn fields(&self) -> &'static [&'static str] {
+        &["av_limiter"]
+    }
+
+    fn after_density(&self, s: &State<D>, d: &mut Derived<D>) {
+        (&mut d.av_limiter, &d.div_v, &d.curl_v, &d.sound_speed, &s.h)
+            .into_par_iter()
+            .for_each(|(l, div, curl, c, h)| *l = self.limiter(*div, *curl, *c, *h));
     }
 }

@@ -1,0 +1,188 @@
+//! Physics modules: what a scene switches on besides its SPH scheme and
+//! EOS. Each module implements [`Module`]; the engine calls every module
+//! of the scene at fixed points of an evaluation and of a step, and knows
+//! none of them by name. A scene that does not ask for a module does not
+//! hold it and runs none of its loops.
+//!
+//! The pair terms stay in the passes (`sph::density`, `sph::force`), where
+//! they are monomorphised over dimension, kernel and scheme; a module's
+//! hooks run once per pass over the particles, so one dynamic call each
+//! costs nothing measurable.
+
+pub mod absorber;
+pub mod energy_floor;
+pub mod gravity;
+pub mod peak_pressure;
+pub mod viscosity;
+
+use crate::config::Config;
+use crate::parallel::comm::Comm;
+use crate::run::simulation::Clamps;
+use crate::sph::particles::{Derived, State};
+
+/// A piece of physics the engine calls without knowing it. Every hook
+/// defaults to doing nothing.
+pub trait Module<const D: usize>: Send + Sync {
+    /// The module as `ejecta check` and `--stats` name it.
+    fn name(&self) -> &'static str;
+
+    /// The per-particle fields it owns, as named in `State` and `Derived`.
+    fn fields(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// Once, when the initial state is set up and before the first step.
+    fn begin(&self, _s: &mut State<D>, _d: &Derived<D>) {}
+
+    /// After the density pass and the scheme's closure (pressure, sound
+    /// speed), before the force pass.
+    fn after_density(&self, _s: &State<D>, _d: &mut Derived<D>) {}
+
+    /// After the force pass, on the new rates.
+    fn after_forces(&self, _s: &mut State<D>, _d: &Derived<D>) {}
+
+    /// After a step of `dt` whose state passed the engine's checks. What
+    /// the module adds to or takes from the scene's energy it books in
+    /// `book`, so that the energy error stays an error.
+    fn after_step(&self, _s: &mut State<D>, _d: &Derived<D>, _step: &mut StepEnd) {}
+
+    /// Its snapshot datasets, each a value per particle in the order of
+    /// `s` (SI units, docs/snapshot-format.md).
+    fn output_fields(&self, _s: &State<D>, _d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)> {
+        Vec::new()
+    }
+
+    /// Specific potential energy (J/kg) of a particle at `x`.
+    fn potential(&self, _x: &[f64; D]) -> f64 {
+        0.0
+    }
+}
+
+/// What `Module::after_step` sees of the step besides the particles.
+pub struct StepEnd<'a> {
+    pub dt: f64,
+    /// The ranks the run spans: sums and counts are over all of them.
+    pub comm: &'a Comm,
+    pub book: &'a mut Clamps,
+}
+
+/// The modules of a scene, each once, in the order the engine calls them.
+pub type Modules<const D: usize> = Vec<Box<dyn Module<D>>>;
+
+/// The modules the configuration switches on.
+pub fn modules<const D: usize>(c: &Config) -> Modules<D> {
+    let mut m: Modules<D> = vec![
+        Box::new(viscosity::Viscosity::from(&c.viscosity)),
+        Box::new(peak_pressure::PeakPressure),
+    ];
+    if let Some(g) = &c.gravity {
+        m.push(Box::new(gravity::Uniform::new(g)));
+    }
+    if let Some(a) = &c.domain.absorbing {
+        m.push(Box::new(absorber::Absorber::new(a)));
+    }
+    m.push(Box::new(energy_floor::EnergyFloor));
+    m
+}
+
+/// Bytes per particle of the fields `m` owns.
+pub fn field_bytes<const D: usize>(m: &dyn Module<D>) -> usize {
+    m.fields().iter().filter_map(|f| field_size::<D>(f)).sum()
+}
+
+fn field_size<const D: usize>(name: &str) -> Option<usize> {
+    State::<D>::field_size(name).or_else(|| Derived::<D>::field_size(name))
+}
+
+/// The name `hydrodynamics` stands for in `plan` and `held`: the scheme,
+/// the EOS and the engine, every particle field no module owns.
+pub const HYDRODYNAMICS: &str = "hydrodynamics";
+
+/// What `ejecta check` shows: the scene's modules, the hydrodynamics first,
+/// with the bytes per particle of the fields each owns.
+pub fn plan(c: &Config) -> Vec<(&'static str, usize)> {
+    match c.dimensions {
+        1 => plan_in::<1>(c),
+        2 => plan_in::<2>(c),
+        _ => plan_in::<3>(c),
+    }
+}
+
+fn plan_in<const D: usize>(c: &Config) -> Vec<(&'static str, usize)> {
+    let modules = modules::<D>(c);
+    let owned: Vec<_> = modules.iter().map(|m| (m.name(), field_bytes(m.as_ref()))).collect();
+    let all = State::<D>::particle_bytes() + Derived::<D>::particle_bytes();
+    let hydro = all - owned.iter().map(|(_, b)| b).sum::<usize>();
+    std::iter::once((HYDRODYNAMICS, hydro)).chain(owned).collect()
+}
+
+/// What `--stats` shows: the bytes per particle each module's fields hold
+/// at the end of a run of `n` particles, as allocated, hydrodynamics first.
+pub fn held<const D: usize>(modules: &Modules<D>, s: &State<D>, d: &Derived<D>, n: usize) -> Vec<(&'static str, f64)> {
+    let per = |b: usize| b as f64 / n.max(1) as f64;
+    let owned: Vec<_> = modules
+        .iter()
+        .map(|m| {
+            let bytes = m
+                .fields()
+                .iter()
+                .map(|f| s.held_bytes(f).or_else(|| d.held_bytes(f)).unwrap_or(0));
+            (m.name(), bytes.sum::<usize>())
+        })
+        .collect();
+    let hydro = s.total_held_bytes() + d.total_held_bytes() - owned.iter().map(|(_, b)| b).sum::<usize>();
+    std::iter::once((HYDRODYNAMICS, per(hydro)))
+        .chain(owned.into_iter().map(|(m, b)| (m, per(b))))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(name: &str, text: &str) -> Config {
+        crate::workflow::load_bytes(name, text.as_bytes(), &[])
+            .expect("the workflow resolves")
+            .config
+    }
+
+    #[test]
+    fn a_scene_holds_only_the_modules_it_asks_for() {
+        let crater = config(
+            "crater.ej",
+            include_str!("../../workflows/impacts/glass_on_water_crater_rz.ej"),
+        );
+        let tube = config("tube.ej", include_str!("../../workflows/bench/shocktube_3d.ej"));
+        let names = |c: &Config| plan(c).into_iter().map(|(n, _)| n).collect::<Vec<_>>();
+        assert_eq!(
+            names(&crater),
+            [
+                HYDRODYNAMICS,
+                "viscosity",
+                "peak_pressure",
+                "uniform_gravity",
+                "absorbing_layers",
+                "energy_floor"
+            ]
+        );
+        assert_eq!(
+            names(&tube),
+            [HYDRODYNAMICS, "viscosity", "peak_pressure", "energy_floor"]
+        );
+    }
+
+    #[test]
+    fn module_bytes_add_up_to_the_particle_arrays() {
+        let tube = config("tube.ej", include_str!("../../workflows/bench/shocktube_3d.ej"));
+        let plan = plan(&tube);
+        let bytes: Vec<usize> = plan.iter().map(|(_, b)| *b).collect();
+        // State 72 + 24 D, Derived 124 + 8 D bytes at D = 3; the viscosity
+        // limiter and the peak pressure 8 bytes each.
+        assert_eq!(bytes, [196 + 96 - 16, 8, 8, 0]);
+        for m in modules::<3>(&tube) {
+            for f in m.fields() {
+                assert!(field_size::<3>(f).is_some(), "{}: no particle field `{f}`", m.name());
+            }
+        }
+    }
+}
