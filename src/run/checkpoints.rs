@@ -3,16 +3,15 @@
 //! between the engine's state and the stored fields. See
 //! `docs/checkpoint-restart.md`.
 
-use super::simulation::{Clamps, EngineState, Simulation};
+use super::engine::Engine;
+use super::simulation::{Clamps, EngineState};
 use super::RunError;
 use crate::config::Config;
 use crate::io::error::Action;
 use crate::io::{self, Checkpoint, CheckpointContent, Field, IoError, IoErrorKind, Value};
-use crate::kernel::Kernel;
 use crate::parallel::comm::Comm;
 use crate::sph::arrays::Element;
 use crate::sph::particles::State;
-use crate::sph::Scheme;
 use crate::workflow::Workflow;
 use serde::{Deserialize, Serialize};
 use std::fs;
@@ -159,19 +158,19 @@ impl Store {
     /// Writes a checkpoint of the current state, reads it back to verify
     /// every checksum, and only then removes checkpoints beyond `keep`. A
     /// failure is `RunError::Checkpoint`: the run must not go on without one.
-    pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
+    pub fn write<const D: usize>(
         &mut self,
-        sim: &Simulation<D, K, S>,
+        sim: &dyn Engine<D>,
         schedule: &Schedule,
         workflow: &Workflow,
     ) -> Result<PathBuf, RunError> {
-        let path = checkpoint_path(&self.dir, sim.step);
+        let path = checkpoint_path(&self.dir, sim.step());
         let engine = sim.engine_state();
-        let s = &sim.state;
+        let s = sim.state();
         let (next_dt, _) = sim.stable_dt();
         let header = vec![
-            ("Time", Value::F64(sim.time)),
-            ("Step", Value::U64(sim.step)),
+            ("Time", Value::F64(sim.time())),
+            ("Step", Value::U64(sim.step())),
             ("Dt", Value::F64(schedule.last_dt)),
             ("NextDt", Value::F64(next_dt)),
             ("DtInitial", Value::F64(schedule.dt_initial)),
@@ -180,16 +179,16 @@ impl Store {
             ("SnapshotsWritten", Value::U64(schedule.snapshots)),
             ("CheckpointIndex", Value::U64(schedule.checkpoints)),
             ("MovedSinceSort", Value::F64(engine.moved_since_sort)),
-            ("ClampedEnergies", Value::U64(sim.clamps.energy)),
-            ("LowestClampedEnergy", Value::F64(sim.clamps.lowest_energy)),
-            ("InjectedEnergy", Value::F64(sim.clamps.energy_injected)),
-            ("AbsorbedEnergy", Value::F64(sim.clamps.energy_absorbed)),
-            ("ClampedSmoothingLengths", Value::U64(sim.clamps.h_max)),
-            ("RetriedSteps", Value::U64(sim.clamps.retried_steps)),
+            ("ClampedEnergies", Value::U64(sim.clamps().energy)),
+            ("LowestClampedEnergy", Value::F64(sim.clamps().lowest_energy)),
+            ("InjectedEnergy", Value::F64(sim.clamps().energy_injected)),
+            ("AbsorbedEnergy", Value::F64(sim.clamps().energy_absorbed)),
+            ("ClampedSmoothingLengths", Value::U64(sim.clamps().h_max)),
+            ("RetriedSteps", Value::U64(sim.clamps().retried_steps)),
             ("Dimension", Value::U64(D as u64)),
-            ("Scheme", Value::Str(S::NAME.to_string())),
+            ("Scheme", Value::Str(sim.scheme_name().to_string())),
             ("Kernel", Value::Str(workflow.config.kernel.kind.name().to_string())),
-            ("NumPart", Value::U64(sim.total as u64)),
+            ("NumPart", Value::U64(sim.total() as u64)),
             ("Simulation", Value::Str(workflow.config.name.clone())),
             (
                 "RunId",
@@ -233,7 +232,7 @@ impl Store {
         // back its share).
         io::read_checkpoint_share(&path, &self.comm).map_err(fail)?;
         if self.comm.is_root() {
-            self.prune(sim.step);
+            self.prune(sim.step());
         }
         Ok(path)
     }

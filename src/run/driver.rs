@@ -3,20 +3,60 @@
 //! and finish (the last snapshot and checkpoint, and the summary).
 
 use super::checkpoints::{self, Schedule};
+use super::engine::Engine;
 use super::simulation::{Settings, Simulation, Timings};
 use super::*;
 use crate::parallel::comm::Comm;
 use crate::sph::Failure;
 use std::time::Instant;
 
-/// Runs `workflow` with `scheme` to its end, or until a stop.
+/// Runs `workflow` with `scheme` to its end, or until a stop. Only the
+/// engine is built for the kernel and scheme; the run loop is the
+/// dimension's (`engine`).
 pub(super) fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
     workflow: &Workflow,
     options: &RunOptions,
     scheme: S,
     plan: &Plan,
 ) -> Result<RunSummary, RunError> {
-    let mut run = Run::<D, K, S>::open(workflow, options, scheme, plan)?;
+    let build = |parts: Parts<D>| build::<D, K, S>(parts, scheme.clone());
+    run::<D>(workflow, options, plan, &build)
+}
+
+/// What an engine is built from, besides its kernel and scheme.
+struct Parts<'a, const D: usize> {
+    config: &'a Config,
+    comm: &'a Comm,
+    resume: Option<&'a resume::Resumed>,
+    space: Space<D>,
+    eos: Vec<Eos>,
+    settings: Settings<D>,
+}
+
+type Built<const D: usize> = Result<(Box<dyn Engine<D>>, Schedule), RunError>;
+
+/// Starts or restores the engine of kernel `K` and scheme `S`.
+fn build<const D: usize, K: Kernel<D>, S: Scheme>(p: Parts<D>, scheme: S) -> Built<D> {
+    Ok(match p.resume {
+        None => (
+            Box::new(start::<D, K, S>(p.config, p.comm, p.space, scheme, p.eos, p.settings)?),
+            Schedule::default(),
+        ),
+        Some(r) => {
+            let (sim, schedule) = restore::<D, K, S>(r, p.config, p.space, scheme, p.eos, p.settings, p.comm)?;
+            (Box::new(sim), schedule)
+        }
+    })
+}
+
+/// The run loop over an engine that `build` makes.
+fn run<const D: usize>(
+    workflow: &Workflow,
+    options: &RunOptions,
+    plan: &Plan,
+    build: &dyn Fn(Parts<D>) -> Built<D>,
+) -> Result<RunSummary, RunError> {
+    let mut run = Run::<D>::open(workflow, options, plan, build)?;
     while !run.complete() {
         run.step()?;
         if run.complete() || run.stop_or_checkpoint()? {
@@ -28,11 +68,11 @@ pub(super) fn drive<const D: usize, K: Kernel<D>, S: Scheme>(
 
 /// A run in progress: the engine, its schedule, and the run's own
 /// bookkeeping of time, stops and files written.
-struct Run<'a, const D: usize, K: Kernel<D>, S: Scheme> {
+struct Run<'a, const D: usize> {
     workflow: &'a Workflow,
     comm: &'a Comm,
     plan: &'a Plan,
-    sim: Simulation<D, K, S>,
+    sim: Box<dyn Engine<D>>,
     schedule: Schedule,
     store: checkpoints::Store,
     /// Held for as long as the run goes on.
@@ -50,22 +90,26 @@ struct Run<'a, const D: usize, K: Kernel<D>, S: Scheme> {
     already_complete: bool,
 }
 
-impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
+impl<'a, const D: usize> Run<'a, D> {
     /// Takes the directories, then starts (writing snapshot 0) or restores.
-    fn open(workflow: &'a Workflow, options: &'a RunOptions, scheme: S, plan: &'a Plan) -> Result<Self, RunError> {
+    fn open(
+        workflow: &'a Workflow,
+        options: &'a RunOptions,
+        plan: &'a Plan,
+        build: &dyn Fn(Parts<D>) -> Built<D>,
+    ) -> Result<Self, RunError> {
         let c = &workflow.config;
         let wall = Instant::now();
         let comm = &options.comm;
-        let eos: Vec<Eos> = c.materials.iter().map(|m| m.eos.clone()).collect();
-        let (space, settings) = (space::<D>(c), settings::<D>(c));
         let (output_lock, store) = take_directories(workflow, options, plan)?;
-        let (sim, schedule) = match &plan.resume {
-            None => (
-                start::<D, K, S>(c, comm, space, scheme, eos, settings)?,
-                Schedule::default(),
-            ),
-            Some(r) => restore::<D, K, S>(r, c, space, scheme, eos, settings, comm)?,
-        };
+        let (sim, schedule) = build(Parts {
+            config: c,
+            comm,
+            resume: plan.resume.as_ref(),
+            space: space::<D>(c),
+            eos: c.materials.iter().map(|m| m.eos.clone()).collect(),
+            settings: settings::<D>(c),
+        })?;
         let watch = stop::Watch::new(
             options.interrupt.clone(),
             &plan.checkpoint_dir,
@@ -97,7 +141,7 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
                 snapshots: 1,
                 checkpoints: 0,
                 dt_initial: run.sim.stable_dt().0,
-                energy_initial: energy(&run.sim),
+                energy_initial: energy(&*run.sim),
                 last_dt: 0.0,
             };
             // The wall-clock cadence counts from the first snapshot on.
@@ -107,8 +151,8 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
         if run.already_complete && comm.is_root() {
             tracing::info!(
                 "the run is already complete at step {}, t = {:e} s; nothing to do",
-                run.sim.step,
-                run.sim.time
+                run.sim.step(),
+                run.sim.time()
             );
         }
         Ok(run)
@@ -121,7 +165,7 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
     /// At the end time, or at `run.max_steps`.
     fn complete(&self) -> bool {
         let run = &self.config().run;
-        self.sim.time >= run.end_time || run.max_steps.is_some_and(|m| self.sim.step >= m)
+        self.sim.time() >= run.end_time || run.max_steps.is_some_and(|m| self.sim.step() >= m)
     }
 
     /// One step of the engine, then the output cadence and the progress.
@@ -131,14 +175,14 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
         let c = self.config();
         self.sim
             .advance(dt)
-            .map_err(|f| RunError::Numerical(describe(&self.sim, c, &f)))?;
+            .map_err(|f| RunError::Numerical(describe(&*self.sim, c, &f)))?;
         if let Some(target) = landing {
-            self.sim.time = target;
+            self.sim.set_time(target);
         }
         self.schedule.last_dt = dt;
         self.output_cadence()?;
         if self.comm.is_root() {
-            self.progress.update(self.sim.step, self.sim.time, dt);
+            self.progress.update(self.sim.step(), self.sim.time(), dt);
         }
         self.watch.longest_step = self.watch.longest_step.max(step_start.elapsed().as_secs_f64());
         Ok(())
@@ -162,14 +206,14 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
                 value: dt,
                 reason: "collapsed",
             };
-            return Err(RunError::Numerical(describe(&self.sim, c, &f)));
+            return Err(RunError::Numerical(describe(&*self.sim, c, &f)));
         }
         let mut target = c.run.end_time;
         if let OutputCadence::Time(every) = c.output.cadence {
             target = target.min(self.schedule.next_output as f64 * every);
         }
-        if self.sim.time + dt >= target {
-            return Ok((target - self.sim.time, Some(target)));
+        if self.sim.time() + dt >= target {
+            return Ok((target - self.sim.time(), Some(target)));
         }
         Ok((dt, None))
     }
@@ -177,8 +221,8 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
     /// Writes the snapshot that falls due at this step.
     fn output_cadence(&mut self) -> Result<(), RunError> {
         let due = match self.config().output.cadence {
-            OutputCadence::Time(every) => self.sim.time >= self.schedule.next_output as f64 * every,
-            OutputCadence::Steps(k) => self.sim.step.is_multiple_of(k),
+            OutputCadence::Time(every) => self.sim.time() >= self.schedule.next_output as f64 * every,
+            OutputCadence::Steps(k) => self.sim.step().is_multiple_of(k),
         };
         if !due {
             return Ok(());
@@ -208,7 +252,7 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
             CheckpointCadence::WallClock(every) => {
                 comm.any(comm.is_root() && self.last_checkpoint.elapsed().as_secs_f64() >= every)
             }
-            CheckpointCadence::Steps(k) => self.sim.step.is_multiple_of(k),
+            CheckpointCadence::Steps(k) => self.sim.step().is_multiple_of(k),
         };
         if reason.is_some() || periodic {
             self.write_checkpoint()?;
@@ -220,8 +264,8 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
         }
         tracing::warn!(
             "{reason}: stopped at step {}, t = {:e} s; `ejecta resume {}` continues",
-            self.sim.step,
-            self.sim.time,
+            self.sim.step(),
+            self.sim.time(),
             self.plan.checkpoint_dir.display()
         );
         self.stopped = Some(reason);
@@ -231,20 +275,20 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
     fn write_snapshot(&mut self, index: u64) -> Result<(), RunError> {
         let t = Instant::now();
         output::write(
-            &self.sim,
+            &*self.sim,
             self.workflow,
             &output::snapshot_path(&self.plan.output_dir, index),
         )?;
-        self.sim.timings.io += t.elapsed().as_secs_f64();
+        self.sim.timings_mut().io += t.elapsed().as_secs_f64();
         Ok(())
     }
 
     fn write_checkpoint(&mut self) -> Result<(), RunError> {
         let t = Instant::now();
         self.schedule.checkpoints += 1;
-        let path = self.store.write(&self.sim, &self.schedule, self.workflow)?;
+        let path = self.store.write(&*self.sim, &self.schedule, self.workflow)?;
         let cost = t.elapsed().as_secs_f64();
-        self.sim.timings.checkpoint += cost;
+        self.sim.timings_mut().checkpoint += cost;
         self.checkpoints_written += 1;
         self.watch.checkpoint_cost = Some(cost);
         tracing::info!("checkpoint {} ({cost:.2} s)", path.display());
@@ -266,30 +310,30 @@ impl<'a, const D: usize, K: Kernel<D>, S: Scheme> Run<'a, D, K, S> {
     }
 
     fn summary(&self) -> RunSummary {
-        let (sim, comm, c) = (&self.sim, self.comm, self.config());
+        let (sim, comm, c) = (&*self.sim, self.comm, self.config());
         let energy0 = self.schedule.energy_initial;
         let norm = energy_norm(energy0, sim);
         RunSummary {
             name: c.name.clone(),
-            particles: sim.total,
-            steps: sim.step,
-            time: sim.time,
+            particles: sim.total(),
+            steps: sim.step(),
+            time: sim.time(),
             snapshots: self.schedule.snapshots,
             wall_seconds: comm.max_f64(self.wall.elapsed().as_secs_f64()),
             mean_neighbours: sim.mean_gather_neighbours(),
             // The largest rank's.
             peak_memory_bytes: peak_memory().map(|m| comm.max_u64(m)),
-            module_bytes: crate::physics::held(&sim.settings.modules, &sim.state, &sim.derived, sim.state.len()),
-            energy_error: relative(energy(sim) + sim.clamps.energy_absorbed - energy0, norm),
-            energy_injected_relative: relative(sim.clamps.energy_injected, norm),
-            energy_absorbed_relative: relative(sim.clamps.energy_absorbed, norm),
+            module_bytes: crate::physics::held(&sim.settings().modules, sim.state(), sim.derived(), sim.state().len()),
+            energy_error: relative(energy(sim) + sim.clamps().energy_absorbed - energy0, norm),
+            energy_injected_relative: relative(sim.clamps().energy_injected, norm),
+            energy_absorbed_relative: relative(sim.clamps().energy_absorbed, norm),
             min_time_step: self.min_time_step,
             timings: Timings {
-                words_sent: comm.sum_u64(sim.timings.words_sent),
-                ..sim.timings
+                words_sent: comm.sum_u64(sim.timings().words_sent),
+                ..*sim.timings()
             },
             ranks: comm.size(),
-            clamps: sim.clamps,
+            clamps: *sim.clamps(),
             output_dir: self.plan.output_dir.clone(),
             checkpoint_dir: self.plan.checkpoint_dir.clone(),
             checkpoints_written: self.checkpoints_written,

@@ -4,6 +4,8 @@
 //! schedule, progress reporting and failure diagnostics.
 
 pub mod checkpoints;
+mod engine;
+use engine::Engine;
 mod driver;
 mod lock;
 pub mod output;
@@ -24,7 +26,7 @@ use crate::sph::{Disph, Failure, Scheme, Ssph};
 use crate::tree::Space;
 use crate::workflow::Workflow;
 use checkpoints::LineageEntry;
-use simulation::{Settings, Simulation, Timings};
+use simulation::{Settings, Timings};
 use std::fmt;
 use std::path::PathBuf;
 
@@ -333,20 +335,28 @@ fn space<const D: usize>(c: &Config) -> Space<D> {
 
 /// Describes a failure at particle `index` (global) for the user; on
 /// several ranks the rank that holds the particle describes it to all.
-fn describe<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>, c: &Config, f: &Failure) -> String {
+fn describe<const D: usize>(sim: &dyn Engine<D>, c: &Config, f: &Failure) -> String {
     let owner = sim.owner_of(f.index);
-    let s = &sim.state;
+    let s = sim.state();
     let mut text = String::new();
-    if sim.comm.rank() == owner && !s.is_empty() {
-        let i = f.index.saturating_sub(sim.offset).min(s.len() - 1);
+    if sim.comm().rank() == owner && !s.is_empty() {
+        let i = f.index.saturating_sub(sim.offset()).min(s.len() - 1);
         let body = &c.bodies[s.body[i] as usize];
         let material = &c.materials[s.material[i] as usize];
         text = format!(
             "{} {} ({:e}) at particle {} (body `{}`, material `{}`, position {:?}) at step {}, time {:e} s",
-            f.quantity, f.reason, f.value, s.id[i], body.name, material.name, s.pos[i], sim.step, sim.time
+            f.quantity,
+            f.reason,
+            f.value,
+            s.id[i],
+            body.name,
+            material.name,
+            s.pos[i],
+            sim.step(),
+            sim.time()
         );
     }
-    sim.comm.broadcast_text(owner, &text)
+    sim.comm().broadcast_text(owner, &text)
 }
 
 /// One outcome on every rank for a step that only some ranks take (the
@@ -411,9 +421,9 @@ fn check_cadence(c: &Config) -> Result<(), RunError> {
 
 /// Total energy, summed exactly, so the value depends on neither the
 /// thread count nor the rank count.
-fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) -> f64 {
-    let s = &sim.state;
-    sim.sum(|i: usize| {
+fn energy<const D: usize>(sim: &dyn Engine<D>) -> f64 {
+    let s = sim.state();
+    sim.exact_sum(&|i: usize| {
         let v2: f64 = s.vel[i].iter().map(|v| v * v).sum();
         s.mass[i] * (0.5 * v2 + s.u[i] + sim.potential(i))
     })
@@ -422,12 +432,12 @@ fn energy<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>) ->
 /// The energy against which the run's errors are measured: |E0|, or, for a
 /// scene that starts with no energy (cold matter at rest), Σ m (v²/2 + |u|)
 /// at the end.
-fn energy_norm<const D: usize, K: Kernel<D>, S: Scheme>(e0: f64, sim: &Simulation<D, K, S>) -> f64 {
+fn energy_norm<const D: usize>(e0: f64, sim: &dyn Engine<D>) -> f64 {
     if e0 != 0.0 {
         return e0.abs();
     }
-    let s = &sim.state;
-    sim.sum(|i| s.mass[i] * (0.5 * s.vel[i].iter().map(|v| v * v).sum::<f64>() + s.u[i].abs()))
+    let s = sim.state();
+    sim.exact_sum(&|i| s.mass[i] * (0.5 * s.vel[i].iter().map(|v| v * v).sum::<f64>() + s.u[i].abs()))
 }
 
 /// `x / norm`, 0 where there is no energy to compare with.

@@ -3,13 +3,11 @@
 //! each rank first receives the particles of its block of ids and writes
 //! those rows of the shared file.
 
-use super::simulation::Simulation;
+use super::engine::Engine;
 use crate::config::{Config, SNAPSHOT_FIELDS};
 use crate::eos::EquationOfState;
 use crate::io::{self, Field, IoError, Provenance, SnapshotHeader};
-use crate::kernel::Kernel;
 use crate::sph::particles::{Derived, State};
-use crate::sph::Scheme;
 use crate::workflow::Workflow;
 use std::path::{Path, PathBuf};
 
@@ -37,17 +35,13 @@ fn padded<const D: usize>(order: &[usize], v: &[[f64; D]]) -> Vec<f64> {
 }
 
 /// Writes the current state of `sim` as one snapshot.
-pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
-    sim: &Simulation<D, K, S>,
-    workflow: &Workflow,
-    path: &Path,
-) -> Result<(), IoError> {
+pub fn write<const D: usize>(sim: &dyn Engine<D>, workflow: &Workflow, path: &Path) -> Result<(), IoError> {
     let blocks;
-    let (s, d, first) = if sim.comm.is_distributed() {
+    let (s, d, first) = if sim.comm().is_distributed() {
         blocks = sim.id_block();
         (&blocks.0, &blocks.1, blocks.2)
     } else {
-        (&sim.state, &sim.derived, 0)
+        (sim.state(), sim.derived(), 0)
     };
     let config: &Config = &workflow.config;
     let mut order = vec![0usize; s.len()];
@@ -66,7 +60,7 @@ pub fn write<const D: usize, K: Kernel<D>, S: Scheme>(
         resolved_config: &resolved,
         materials: &config.materials,
     };
-    io::write_shared_snapshot(path, &header(sim, config), &columns.fields(wanted), &prov, &sim.comm)
+    io::write_shared_snapshot(path, &header(sim, config), &columns.fields(wanted), &prov, sim.comm())
 }
 
 /// A snapshot's columns, in id order.
@@ -82,17 +76,12 @@ struct Columns<'a> {
 impl<'a> Columns<'a> {
     /// The columns of state `s` and derived `d` of `sim`, the particles in
     /// `order`.
-    fn new<const D: usize, K: Kernel<D>, S: Scheme>(
-        sim: &'a Simulation<D, K, S>,
-        s: &State<D>,
-        d: &Derived<D>,
-        order: &[usize],
-    ) -> Self {
+    fn new<const D: usize>(sim: &'a dyn Engine<D>, s: &State<D>, d: &Derived<D>, order: &[usize]) -> Self {
         // The equation of state of the written density and energy, not the
         // predicted state the forces saw: a snapshot is self-consistent.
         let (pressure, sound_speed): (Vec<f64>, Vec<f64>) = order
             .iter()
-            .map(|&i| sim.eos[s.material[i] as usize].pressure_and_sound_speed(s.rho[i], s.u[i]))
+            .map(|&i| sim.eos()[s.material[i] as usize].pressure_and_sound_speed(s.rho[i], s.u[i]))
             .unzip();
         let mut scalars: Vec<(&str, Vec<f64>)> = vec![
             ("Masses", by_id(order, &s.mass)),
@@ -102,8 +91,8 @@ impl<'a> Columns<'a> {
             ("Pressure", pressure),
             ("SoundSpeed", sound_speed),
         ];
-        let modules = sim.settings.modules.iter().flat_map(|m| m.output_fields(s, d));
-        let extra = modules.chain(sim.scheme.output_fields(d));
+        let modules = sim.settings().modules.iter().flat_map(|m| m.output_fields(s, d));
+        let extra = modules.chain(sim.scheme_fields(d));
         scalars.extend(extra.map(|(n, v)| (n, by_id(order, &v))));
         Columns {
             coords: padded(order, &s.pos),
@@ -139,7 +128,7 @@ impl<'a> Columns<'a> {
     }
 }
 
-fn header<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>, config: &Config) -> SnapshotHeader {
+fn header<const D: usize>(sim: &dyn Engine<D>, config: &Config) -> SnapshotHeader {
     let mut box_size = [0.0; 3];
     if let (Some(lo), Some(hi)) = (&config.domain.min, &config.domain.max) {
         for a in 0..D {
@@ -147,14 +136,18 @@ fn header<const D: usize, K: Kernel<D>, S: Scheme>(sim: &Simulation<D, K, S>, co
         }
     }
     SnapshotHeader {
-        time: sim.time,
-        step: sim.step,
+        time: sim.time(),
+        step: sim.step(),
         dimension: D,
         box_size,
-        scheme: S::NAME.to_string(),
-        num_part: sim.total as u64,
+        scheme: sim.scheme_name().to_string(),
+        num_part: sim.total() as u64,
         // Unknown (NaN) after resuming a checkpoint that did not book it.
-        energy_injected: Some(sim.clamps.energy_injected).filter(|e| !e.is_nan()),
-        energy_absorbed: config.domain.absorbing.is_some().then_some(sim.clamps.energy_absorbed),
+        energy_injected: Some(sim.clamps().energy_injected).filter(|e| !e.is_nan()),
+        energy_absorbed: config
+            .domain
+            .absorbing
+            .is_some()
+            .then_some(sim.clamps().energy_absorbed),
     }
 }

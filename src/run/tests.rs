@@ -1,4 +1,5 @@
 use super::driver::start;
+use super::simulation::Simulation;
 use super::*;
 use crate::kernel::WendlandC4;
 use crate::parallel::comm::Comm;
