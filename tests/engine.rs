@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{ejecta, f64s, run, snapshot, snapshots, text};
+use common::{ejecta, f64s, run, run_stats, snapshot, snapshots, text};
 use ejecta::io::OwnedColumn;
 
 /// The 3D benchmark workflow at an eighth of its particles (3 072), for
@@ -334,5 +334,39 @@ fn snapshot_pressure_is_the_eos_of_the_written_state() {
         assert!(worst <= 1e-12, "{scheme}: {worst:e}");
         // The shock has passed: pressures well above zero exist.
         assert!(p.iter().cloned().fold(0.0, f64::max) > 1e10, "{scheme}");
+    }
+}
+
+/// `ejecta check` declares the bytes per particle of the fields each
+/// physics module owns; `--stats` measures what they hold at the end of a
+/// run. The particle arrays are allocated to the particle count, so the
+/// two agree exactly.
+#[test]
+fn modules_hold_the_bytes_ejecta_check_declares() {
+    let wf = "tests/data/workflows/sod_1e6.ej";
+    let check = text(&ejecta(&["check", wf]));
+    let line = check
+        .lines()
+        .find_map(|l| l.trim_start().strip_prefix("modules"))
+        .unwrap_or_else(|| panic!("no modules line in:\n{check}"));
+    let declared: Vec<(String, f64)> = line
+        .trim()
+        .trim_end_matches(" (bytes per particle)")
+        .split(", ")
+        .map(|m| {
+            let mut w = m.split(' ');
+            let name = w.next().expect("a module name").to_string();
+            let bytes = w.next().and_then(|b| b.parse().ok()).expect("its bytes");
+            (name, bytes)
+        })
+        .collect();
+    let names: Vec<&str> = declared.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["hydrodynamics", "viscosity", "peak_pressure", "energy_floor"]);
+    // 1D: State 72 + 24 D and Derived 124 + 8 D bytes, 16 of them the modules'.
+    assert_eq!(declared[0].1, 212.0);
+    let (_t, _dir, stats) = run_stats(wf, &[]);
+    for (name, bytes) in &declared {
+        let held = stats[&format!("bytes_per_particle_{name}")];
+        assert_eq!(held, *bytes, "{name}: {held} bytes held per particle, {bytes} declared");
     }
 }
