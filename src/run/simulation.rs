@@ -217,7 +217,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         }
     }
 
-    /// Specific potential energy of particle `i` in the modules' fields.
+    /// Specific potential energy of particle `i` in the external fields
+    /// of the modules (uniform gravity).
     pub fn potential(&self, i: usize) -> f64 {
         let x = &self.state.pos[i];
         self.settings.modules.iter().fold(0.0, |p, m| p + m.potential(x))
