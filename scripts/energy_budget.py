@@ -6,7 +6,8 @@ layers took (`EnergyAbsorbed` header attribute) and what energy floors
 injected (`EnergyInjected`). The balance KE + U + potential + absorbed -
 injected is what the equations conserve; its drift from the first snapshot,
 relative to it, is the run's own energy error, with the floors' injection
-taken out (docs/impacts.md, "Crater growth to 200 us").
+taken out (docs/impacts.md, "Crater growth to 200 us"). Where a snapshot
+does not record the injection, it and the balance print as nan.
 
 Usage: python energy_budget.py RUN_DIR [G_Z]
 G_Z: the gravity's last component in m/s2 (0 by default; -9.81 for the
@@ -28,8 +29,11 @@ def budget(path, g_z):
         kinetic = float((0.5 * m * (v**2).sum(axis=1)).sum())
         internal = float((m * p["InternalEnergy"][:]).sum())
         potential = float((-g_z * m * up).sum())
+        # No EnergyAbsorbed: the scene has no absorbing layers. No
+        # EnergyInjected: a run resumed from a checkpoint that did not book
+        # it, so the injection (and the balance) is unknown, not 0.
         absorbed = float(h.get("EnergyAbsorbed", 0.0))
-        injected = float(h.get("EnergyInjected", 0.0))
+        injected = float(h.get("EnergyInjected", float("nan")))
         return float(h["Time"]), kinetic, internal, potential, absorbed, injected
 
 
