@@ -362,7 +362,8 @@ fn modules_hold_the_bytes_ejecta_check_declares() {
         .collect();
     let names: Vec<&str> = declared.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["hydrodynamics", "viscosity", "peak_pressure", "energy_floor"]);
-    // 1D: State 72 + 24 D and Derived 124 + 8 D bytes, 16 of them the modules'.
+    // 1D: State 64 + 24 D, Derived 124 + 8 D and the peak pressure 8 bytes,
+    // 16 of them the modules'.
     assert_eq!(declared[0].1, 212.0);
     let (_t, _dir, stats) = run_stats(wf, &[]);
     for (name, bytes) in &declared {

@@ -149,7 +149,6 @@ pub fn generate_share<const D: usize>(config: &Config, comm: &Comm) -> Result<(S
     s.acc = vec![[0.0; D]; n];
     s.du = vec![0.0; n];
     s.drho = vec![0.0; n];
-    s.peak_pressure = vec![f64::NEG_INFINITY; n];
     Ok((s, filled?))
 }
 

@@ -133,7 +133,7 @@ mod tests {
             acc: vec![[0.0]],
             du: vec![-10.0],
             drho: vec![0.0],
-            peak_pressure: vec![0.0],
+            ..State::default()
         };
         let mut d = Derived::<1>::default();
         d.resize(1);

@@ -18,6 +18,7 @@ pub mod viscosity;
 use crate::config::Config;
 use crate::parallel::comm::Comm;
 use crate::run::simulation::Clamps;
+use crate::sph::arrays::ColumnSpec;
 use crate::sph::particles::{Derived, State};
 
 /// A piece of physics the engine calls without knowing it. Every hook
@@ -26,8 +27,16 @@ pub trait Module<const D: usize>: Send + Sync {
     /// The module as `ejecta check` and `--stats` name it.
     fn name(&self) -> &'static str;
 
-    /// The per-particle fields it owns, as named in `State` and `Derived`.
+    /// The per-particle fields of `State` and `Derived` it owns, by name:
+    /// those the engine's pair loops read.
     fn fields(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// The per-particle fields it declares, which the state holds only in
+    /// a scene that has the module (`State::columns`): stored, reordered,
+    /// exchanged between ranks and checkpointed with the declared fields.
+    fn columns(&self) -> &'static [ColumnSpec] {
         &[]
     }
 
@@ -85,9 +94,27 @@ pub fn modules<const D: usize>(c: &Config) -> Modules<D> {
     m
 }
 
+/// The fields the modules declare, in the order the state holds them.
+pub fn columns<const D: usize>(modules: &Modules<D>) -> Vec<ColumnSpec> {
+    modules.iter().flat_map(|m| m.columns().iter().copied()).collect()
+}
+
+/// Gives `s` the fields of `modules` it does not hold yet, each particle
+/// at the field's initial value.
+pub fn declare<const D: usize>(modules: &Modules<D>, s: &mut State<D>) {
+    for spec in columns(modules) {
+        s.columns.declare(spec, s.len());
+    }
+}
+
 /// Bytes per particle of the fields `m` owns.
 pub fn field_bytes<const D: usize>(m: &dyn Module<D>) -> usize {
-    m.fields().iter().filter_map(|f| field_size::<D>(f)).sum()
+    let declared = m.columns().iter().map(|c| c.width * std::mem::size_of::<f64>());
+    m.fields()
+        .iter()
+        .filter_map(|f| field_size::<D>(f))
+        .chain(declared)
+        .sum()
 }
 
 fn field_size<const D: usize>(name: &str) -> Option<usize> {
@@ -111,7 +138,12 @@ pub fn plan(c: &Config) -> Vec<(&'static str, usize)> {
 fn plan_in<const D: usize>(c: &Config) -> Vec<(&'static str, usize)> {
     let modules = modules::<D>(c);
     let owned: Vec<_> = modules.iter().map(|m| (m.name(), field_bytes(m.as_ref()))).collect();
-    let all = State::<D>::particle_bytes() + Derived::<D>::particle_bytes();
+    let declared: usize = columns(&modules)
+        .iter()
+        .map(|c| c.width * std::mem::size_of::<f64>())
+        .sum();
+    // The particle arrays and the fields the modules declare.
+    let all = State::<D>::particle_bytes() + Derived::<D>::particle_bytes() + declared;
     let hydro = all - owned.iter().map(|(_, b)| b).sum::<usize>();
     std::iter::once((HYDRODYNAMICS, hydro)).chain(owned).collect()
 }
@@ -123,10 +155,8 @@ pub fn held<const D: usize>(modules: &Modules<D>, s: &State<D>, d: &Derived<D>, 
     let owned: Vec<_> = modules
         .iter()
         .map(|m| {
-            let bytes = m
-                .fields()
-                .iter()
-                .map(|f| s.held_bytes(f).or_else(|| d.held_bytes(f)).unwrap_or(0));
+            let names = m.fields().iter().copied().chain(m.columns().iter().map(|c| c.name));
+            let bytes = names.map(|f| s.held_bytes(f).or_else(|| d.held_bytes(f)).unwrap_or(0));
             (m.name(), bytes.sum::<usize>())
         })
         .collect();
@@ -176,12 +206,20 @@ mod tests {
         let tube = config("tube.ej", include_str!("../../workflows/bench/shocktube_3d.ej"));
         let plan = plan(&tube);
         let bytes: Vec<usize> = plan.iter().map(|(_, b)| *b).collect();
-        // State 72 + 24 D, Derived 124 + 8 D bytes at D = 3; the viscosity
+        // State 64 + 24 D, Derived 124 + 8 D bytes at D = 3; the viscosity
         // limiter and the peak pressure 8 bytes each.
-        assert_eq!(bytes, [196 + 96 - 16, 8, 8, 0]);
+        assert_eq!(bytes, [188 + 96 - 8, 8, 8, 0]);
         for m in modules::<3>(&tube) {
             for f in m.fields() {
                 assert!(field_size::<3>(f).is_some(), "{}: no particle field `{f}`", m.name());
+            }
+            for c in m.columns() {
+                assert!(
+                    field_size::<3>(c.name).is_none(),
+                    "{}: `{}` declared twice",
+                    m.name(),
+                    c.name
+                );
             }
         }
     }

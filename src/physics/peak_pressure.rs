@@ -3,34 +3,43 @@
 //! impact benchmarks (Pierazzo et al. 2008).
 
 use super::Module;
+use crate::sph::arrays::ColumnSpec;
 use crate::sph::particles::{Derived, State};
 use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug)]
 pub struct PeakPressure;
 
+const PEAK: ColumnSpec = ColumnSpec {
+    name: "peak_pressure",
+    dataset: "PeakPressure",
+    width: 1,
+    // Below any pressure: the first evaluation sets it.
+    initial: f64::NEG_INFINITY,
+};
+
 impl<const D: usize> Module<D> for PeakPressure {
     fn name(&self) -> &'static str {
         "peak_pressure"
     }
 
-    fn fields(&self) -> &'static [&'static str] {
-        &["peak_pressure"]
+    fn columns(&self) -> &'static [ColumnSpec] {
+        &[PEAK]
     }
 
     /// Counted from the start of the run, not from the evaluations that
     /// set the initial state up.
     fn begin(&self, s: &mut State<D>, d: &Derived<D>) {
-        s.peak_pressure.copy_from_slice(&d.pressure);
+        s.columns.get_mut(PEAK.name).copy_from_slice(&d.pressure);
     }
 
     fn after_forces(&self, s: &mut State<D>, d: &Derived<D>) {
-        (&mut s.peak_pressure, &d.pressure)
+        (s.columns.get_mut(PEAK.name), &d.pressure[..])
             .into_par_iter()
             .for_each(|(peak, p)| *peak = peak.max(*p));
     }
 
     fn output_fields(&self, s: &State<D>, _d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)> {
-        vec![("PeakPressure", s.peak_pressure.clone())]
+        vec![(PEAK.dataset, s.columns.get(PEAK.name).to_vec())]
     }
 }

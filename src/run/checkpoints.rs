@@ -10,7 +10,7 @@ use crate::config::Config;
 use crate::io::error::Action;
 use crate::io::{self, Checkpoint, CheckpointContent, Field, IoError, IoErrorKind, Value};
 use crate::parallel::comm::Comm;
-use crate::sph::arrays::Element;
+use crate::sph::arrays::{ColumnSpec, Element};
 use crate::sph::particles::State;
 use crate::workflow::Workflow;
 use serde::{Deserialize, Serialize};
@@ -351,13 +351,17 @@ fn u32s(f: &io::OwnedField) -> Result<Vec<u32>, String> {
     Element::column(f)
 }
 
-/// The particle state, engine state and counters stored in `c`.
-pub fn restored_state<const D: usize>(c: &Checkpoint) -> Result<(State<D>, EngineState, Schedule, Clamps), String> {
+/// The particle state, with the fields `columns` of the run's modules,
+/// the engine state and the counters stored in `c`.
+pub fn restored_state<const D: usize>(
+    c: &Checkpoint,
+    columns: &[ColumnSpec],
+) -> Result<(State<D>, EngineState, Schedule, Clamps), String> {
     let dim = c.u64("Dimension")?;
     if dim != D as u64 {
         return Err(format!("the checkpoint is {dim}D, the workflow {D}D"));
     }
-    let state = State::from_checkpoint(c)?;
+    let state = State::from_checkpoint(c, columns)?;
     let engine = EngineState {
         tree: u32s(c.engine_field("TreeTopology")?)?,
         moved_since_sort: c.f64("MovedSinceSort")?,

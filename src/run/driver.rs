@@ -514,7 +514,8 @@ fn restore<const D: usize, K: Kernel<D>, S: Scheme>(
 ) -> Result<(Simulation<D, K, S>, Schedule), RunError> {
     let ck = &r.checkpoint;
     let damaged = |e: String| RunError::Resume(format!("{}: {e}", r.path.display()));
-    let (state, engine, mut schedule, clamps) = checkpoints::restored_state::<D>(ck).map_err(damaged)?;
+    let (state, engine, mut schedule, clamps) =
+        checkpoints::restored_state::<D>(ck, &crate::physics::columns(&settings.modules)).map_err(damaged)?;
     let (time, step) = (ck.f64("Time").map_err(damaged)?, ck.u64("Step").map_err(damaged)?);
     let sim = Simulation::<D, K, S>::restore(
         state,

@@ -115,7 +115,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// On several ranks each rank passes its share of the initial state
     /// (`ic::generate_share`), which the first sort decomposes.
     pub fn new(
-        state: State<D>,
+        mut state: State<D>,
         space: Space<D>,
         scheme: S,
         eos: Vec<Eos>,
@@ -124,6 +124,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     ) -> Result<Self, Failure> {
         let energy_scale = energy_scales(&eos);
         let total = comm.sum_u64(state.len() as u64) as usize;
+        crate::physics::declare(&settings.modules, &mut state);
         let mut sim = Simulation {
             state,
             derived: Derived::default(),

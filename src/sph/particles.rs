@@ -25,8 +25,9 @@ particle_arrays! {
         acc: [f64; D] => "Acceleration",
         du: f64 => "InternalEnergyRate",
         drho: f64 => "DensityRate",
-        /// Largest pressure each particle has felt.
-        peak_pressure: f64 => "PeakPressure",
+        ;
+        /// The fields the scene's physics modules declare, each its own dataset.
+        modules columns
     }
 }
 
@@ -79,6 +80,7 @@ impl<const D: usize> State<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sph::arrays::ColumnSpec;
 
     #[test]
     fn records_carry_every_field_bit_for_bit() {
@@ -100,7 +102,17 @@ mod tests {
             s.acc.push([f(i, 9.0), 1e300, -1e-300]);
             s.du.push(f(i, 10.0));
             s.drho.push(f(i, 11.0));
-            s.peak_pressure.push(f(i, 12.0));
+        }
+        // A module's field of two components, as strength's would be.
+        let spec = ColumnSpec {
+            name: "pair",
+            dataset: "Pair",
+            width: 2,
+            initial: 0.0,
+        };
+        s.columns.declare(spec, n);
+        for (k, v) in s.columns.get_mut("pair").iter_mut().enumerate() {
+            *v = f(k, 12.0);
         }
         let mut d = Derived::<3>::default();
         d.resize(n);
@@ -113,8 +125,10 @@ mod tests {
         for i in [1, 3, 4] {
             s.push_record(i, &mut words);
         }
-        assert_eq!(words.len(), 3 * State::<3>::record_words());
-        let mut back = State::default();
+        // A word per scalar, three per vector, two for the module's field.
+        assert_eq!(words.len(), 3 * (9 + 3 * 3 + 2));
+        assert_eq!(words.len(), 3 * s.record_words());
+        let mut back = s.empty_like();
         back.append_records(&words);
         let expect = State {
             id: vec![101, 103, 104],
@@ -124,6 +138,12 @@ mod tests {
         assert_eq!(back.len(), 3);
         assert_eq!(back.pos[2][1].to_bits(), (-0.0f64).to_bits());
         assert_eq!(back.select(2..3), s.select(4..5));
+        assert_eq!(back.columns.get("pair")[4..].to_vec(), [f(8, 12.0), f(9, 12.0)]);
+        // The curve order moves a module's field with its particle.
+        let mut r = s.clone();
+        r.permute(&[4, 3, 2, 1, 0]);
+        assert_eq!(r.columns.get("pair")[..2].to_vec(), [f(8, 12.0), f(9, 12.0)]);
+        assert_eq!(r.select(0..1), s.select(4..5));
         let mut dw = Vec::new();
         d.push_record(2, &mut dw);
         let mut dback = Derived::<3>::default();
@@ -131,6 +151,6 @@ mod tests {
         assert_eq!(dback.neighbour_count, [42]);
         assert_eq!(dback.pressure[0].to_bits(), d.pressure[2].to_bits());
         assert_eq!(dback.curl_v[0].to_bits(), d.curl_v[2].to_bits());
-        assert_eq!(dw.len(), Derived::<3>::record_words());
+        assert_eq!(dw.len(), d.record_words());
     }
 }

@@ -48,7 +48,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     pub fn id_block(&self) -> (State<D>, Derived<D>, usize) {
         let (p, n) = (self.comm.size(), self.total);
         let starts: Vec<u64> = (0..=p).map(|q| share_of(n, q, p).start as u64).collect();
-        let (sw, dw) = (State::<D>::record_words(), Derived::<D>::record_words());
+        let (sw, dw) = (self.state.record_words(), self.derived.record_words());
         let me = self.comm.rank();
         let mut out = vec![Vec::new(); p];
         let mut mine = Vec::new();
@@ -62,7 +62,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             }
         }
         // The writer orders the block by id, so the order here is free.
-        let (mut s, mut d) = (State::default(), Derived::default());
+        let (mut s, mut d) = (self.state.empty_like(), Derived::default());
         for &i in &mine {
             s.append_range(&self.state, i..i + 1);
             d.append_range(&self.derived, i..i + 1);
@@ -128,7 +128,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     fn send_to(&mut self, dest: &[usize], extra: &[u64]) -> Vec<u64> {
         debug_assert!(dest.windows(2).all(|w| w[0] <= w[1]));
         let me = self.comm.rank();
-        let sw = State::<D>::record_words();
+        let sw = self.state.record_words();
         let words = sw + usize::from(!extra.is_empty());
         let stay = dest.partition_point(|&q| q < me)..dest.partition_point(|&q| q <= me);
         let mut out = vec![Vec::new(); self.comm.size()];
@@ -141,7 +141,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             }
         }
         self.count_sent(&out);
-        let mut state = State::default();
+        let mut state = self.state.empty_like();
         let mut extras = Vec::new();
         for (q, words_from) in self.comm.exchange(out).parts().enumerate() {
             if q == me {
@@ -268,7 +268,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     /// This rank's particles with the halo's current records, in the
     /// global order, where its own particles start, and the sort keys.
     fn with_halo(&mut self, halo: &[Vec<u32>]) -> (State<D>, Derived<D>, usize, Vec<u64>) {
-        let (sw, dw) = (State::<D>::record_words(), Derived::<D>::record_words());
+        let (sw, dw) = (self.state.record_words(), self.derived.record_words());
         let out: Vec<Vec<u64>> = halo
             .iter()
             .map(|list| {
@@ -282,7 +282,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             })
             .collect();
         self.count_sent(&out);
-        let (mut s, mut d) = (State::default(), Derived::default());
+        let (mut s, mut d) = (self.state.empty_like(), Derived::default());
         let mut keys = Vec::new();
         let mut at = 0;
         for (q, words) in self.comm.exchange(out).parts().enumerate() {
