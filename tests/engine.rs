@@ -122,18 +122,33 @@ fn snapshots_hold_the_gadget_fields_in_id_order() {
         let (_t, dir) = run(workflow, &sets, &[]);
         let s = snapshot(&dir, 1);
         assert_eq!(s.header.dimension, dim);
-        for name in [
-            "Coordinates",
-            "Velocities",
-            "Masses",
-            "Density",
-            "InternalEnergy",
-            "SmoothingLength",
-            "Pressure",
-            "SoundSpeed",
-            "PeakPressure",
-        ] {
+        // Each dataset names its SI unit; DISPH adds its own two.
+        // Masses and volumes are per unit length or area of the missing
+        // dimensions in planar 1D and 2D.
+        let per = ["/m^2", "/m", ""][dim - 1];
+        let (mass, volume) = (format!("kg{per}"), format!("Pa^alpha m^3{per}"));
+        let disph = [("VolumeWeight", volume.as_str()), ("SmoothedPressure", "Pa")];
+        let scheme = if dim < 3 { &disph[..] } else { &[] };
+        for &(name, unit) in [
+            ("Coordinates", "m"),
+            ("Velocities", "m/s"),
+            ("Masses", mass.as_str()),
+            ("Density", "kg/m^3"),
+            ("InternalEnergy", "J/kg"),
+            ("SmoothingLength", "m"),
+            ("Pressure", "Pa"),
+            ("SoundSpeed", "m/s"),
+            ("PeakPressure", "Pa"),
+        ]
+        .iter()
+        .chain(scheme)
+        {
             assert!(s.f64_field(name).is_some(), "{workflow}: {name}");
+            assert_eq!(s.field(name).unwrap().unit, unit, "{workflow}: {name}");
+        }
+        assert_eq!(s.field("VolumeWeight").is_some(), dim < 3, "{workflow}");
+        for id in ["ParticleIDs", "MaterialID", "BodyID"] {
+            assert_eq!(s.field(id).unwrap().unit, "", "{workflow}: {id}");
         }
         let ids = s.u64_field("ParticleIDs").unwrap();
         assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u64), "ids in order");

@@ -21,9 +21,14 @@ fn fields(text: &mut String, title: &str, fields: &[OwnedField]) {
     let _ = writeln!(text, "{title}:");
     for f in fields {
         let c = f.column.as_column();
+        let unit = if f.unit.is_empty() {
+            String::new()
+        } else {
+            format!(", {}", f.unit)
+        };
         let _ = writeln!(
             text,
-            "  {:<20} {} × {} {}",
+            "  {:<20} {} × {} {}{unit}",
             f.name,
             c.len() / c.width().max(1),
             c.width(),

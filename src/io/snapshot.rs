@@ -69,13 +69,20 @@ impl Column<'_> {
 pub struct Field<'a> {
     pub name: &'a str,
     pub column: Column<'a>,
+    /// Its SI unit, the dataset's `Units` attribute in a snapshot; empty
+    /// for a count, an index or an id.
+    pub unit: &'a str,
 }
+
+/// The attribute of a snapshot dataset that names its SI unit.
+pub const UNITS_ATTR: &str = "Units";
 
 impl<'a> Field<'a> {
     pub fn f64(name: &'a str, data: &'a [f64], width: usize) -> Self {
         Field {
             name,
             column: Column::F64 { data, width },
+            unit: "",
         }
     }
 
@@ -83,13 +90,20 @@ impl<'a> Field<'a> {
         Field {
             name,
             column: Column::U64(data),
+            unit: "",
         }
+    }
+
+    /// The same column in `unit` (SI).
+    pub fn in_unit(self, unit: &'a str) -> Self {
+        Field { unit, ..self }
     }
 
     pub fn u32(name: &'a str, data: &'a [u32]) -> Self {
         Field {
             name,
             column: Column::U32(data),
+            unit: "",
         }
     }
 }
@@ -147,6 +161,8 @@ impl OwnedColumn {
 pub struct OwnedField {
     pub name: String,
     pub column: OwnedColumn,
+    /// The dataset's `Units` attribute; empty where it has none.
+    pub unit: String,
 }
 
 impl OwnedField {
@@ -154,6 +170,7 @@ impl OwnedField {
         Field {
             name: &self.name,
             column: self.column.as_column(),
+            unit: &self.unit,
         }
     }
 }
@@ -391,6 +408,10 @@ pub(crate) fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Re
 fn write_particles(group: &Group, fields: &[Field], comm: &Comm) -> hdf5::Result<()> {
     for f in fields {
         write_field(group, f, comm)?;
+        if !f.unit.is_empty() {
+            let ds = group.dataset(f.name)?;
+            attr_str(&ds, UNITS_ATTR, f.unit)?;
+        }
     }
     Ok(())
 }
@@ -524,7 +545,12 @@ pub(crate) fn read_fields(
                 )))
             }
         };
-        fields.push((OwnedField { name, column }, sum));
+        let unit = if ds.attr_names()?.iter().any(|a| a == UNITS_ATTR) {
+            read_attr_str(&ds, UNITS_ATTR)?
+        } else {
+            String::new()
+        };
+        fields.push((OwnedField { name, column, unit }, sum));
     }
     Ok(fields)
 }

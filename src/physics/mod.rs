@@ -55,12 +55,6 @@ pub trait Module<const D: usize>: Send + Sync {
     /// `book`, so that the energy error stays an error.
     fn after_step(&self, _s: &mut State<D>, _d: &Derived<D>, _step: &mut StepEnd) {}
 
-    /// Its snapshot datasets, each a value per particle in the order of
-    /// `s` (SI units, docs/snapshot-format.md).
-    fn output_fields(&self, _s: &State<D>, _d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)> {
-        Vec::new()
-    }
-
     /// Specific potential energy (J/kg) of a particle at `x`.
     fn potential(&self, _x: &[f64; D]) -> f64 {
         0.0

@@ -16,6 +16,8 @@ const PEAK: ColumnSpec = ColumnSpec {
     width: 1,
     // Below any pressure: the first evaluation sets it.
     initial: f64::NEG_INFINITY,
+    unit: "Pa",
+    snapshot: true,
 };
 
 impl<const D: usize> Module<D> for PeakPressure {
@@ -37,9 +39,5 @@ impl<const D: usize> Module<D> for PeakPressure {
         (s.columns.get_mut(PEAK.name), &d.pressure[..])
             .into_par_iter()
             .for_each(|(peak, p)| *peak = peak.max(*p));
-    }
-
-    fn output_fields(&self, s: &State<D>, _d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)> {
-        vec![(PEAK.dataset, s.columns.get(PEAK.name).to_vec())]
     }
 }

@@ -9,7 +9,7 @@ use crate::eos::Eos;
 use crate::kernel::Kernel;
 use crate::parallel::comm::Comm;
 use crate::sph::particles::{Derived, State};
-use crate::sph::{Failure, Scheme};
+use crate::sph::{Failure, Output, Scheme};
 
 pub trait Engine<const D: usize>: Sync {
     fn state(&self) -> &State<D>;
@@ -30,7 +30,7 @@ pub trait Engine<const D: usize>: Sync {
     fn offset(&self) -> usize;
     fn scheme_name(&self) -> &'static str;
     /// The scheme's own snapshot datasets (`Scheme::output_fields`).
-    fn scheme_fields(&self, d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)>;
+    fn scheme_fields(&self, d: &Derived<D>) -> Vec<Output>;
     fn advance(&mut self, dt: f64) -> Result<(), Failure>;
     fn stable_dt(&self) -> (f64, usize);
     fn engine_state(&self) -> EngineState;
@@ -85,7 +85,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Engine<D> for Simulation<D, K, S> 
     fn scheme_name(&self) -> &'static str {
         S::NAME
     }
-    fn scheme_fields(&self, d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)> {
+    fn scheme_fields(&self, d: &Derived<D>) -> Vec<Output> {
         self.scheme.output_fields(d)
     }
     fn advance(&mut self, dt: f64) -> Result<(), Failure> {

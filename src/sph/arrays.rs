@@ -120,6 +120,10 @@ pub struct ColumnSpec {
     pub width: usize,
     /// The value a new particle starts with.
     pub initial: f64,
+    /// Its SI unit.
+    pub unit: &'static str,
+    /// Whether snapshots hold it, as a dataset named as in checkpoints.
+    pub snapshot: bool,
 }
 
 #[derive(Debug, PartialEq)]

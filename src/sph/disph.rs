@@ -11,7 +11,7 @@
 //! bulk modulus scale for condensed matter, none for an ideal gas.
 
 use super::particles::{Derived, State};
-use super::Scheme;
+use super::{Output, Scheme};
 use crate::eos::{Eos, EquationOfState};
 use rayon::prelude::*;
 
@@ -72,8 +72,21 @@ impl Scheme for Disph {
             });
     }
 
-    fn output_fields<const D: usize>(&self, d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)> {
+    fn output_fields<const D: usize>(&self, d: &Derived<D>) -> Vec<Output> {
         let smoothed: Vec<f64> = d.weight_sum.iter().map(|y| y.powf(1.0 / self.alpha)).collect();
-        vec![("VolumeWeight", d.weight.clone()), ("SmoothedPressure", smoothed)]
+        vec![
+            Output {
+                name: "VolumeWeight",
+                unit: "Pa^alpha m^3",
+                extensive: true,
+                values: d.weight.clone(),
+            },
+            Output {
+                name: "SmoothedPressure",
+                unit: "Pa",
+                extensive: false,
+                values: smoothed,
+            },
+        ]
     }
 }

@@ -39,8 +39,19 @@ pub trait Scheme: Clone + Send + Sync + 'static {
     /// speed and force coefficient of every particle.
     fn close<const D: usize>(&self, s: &State<D>, d: &mut Derived<D>, eos: &[Eos]);
 
-    /// Scheme-specific snapshot datasets.
-    fn output_fields<const D: usize>(&self, d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)>;
+    /// Scheme-specific snapshot datasets: name, SI unit, a value per particle.
+    fn output_fields<const D: usize>(&self, d: &Derived<D>) -> Vec<Output>;
+}
+
+/// A snapshot dataset a scheme computes.
+pub struct Output {
+    pub name: &'static str,
+    /// Its SI unit in 3D and (r, z).
+    pub unit: &'static str,
+    /// Whether it is per unit length in planar 2D and per unit area in 1D,
+    /// as the masses are.
+    pub extensive: bool,
+    pub values: Vec<f64>,
 }
 
 /// A quantity that went wrong at one particle.

@@ -109,6 +109,8 @@ mod tests {
             dataset: "Pair",
             width: 2,
             initial: 0.0,
+            unit: "Pa",
+            snapshot: false,
         };
         s.columns.declare(spec, n);
         for (k, v) in s.columns.get_mut("pair").iter_mut().enumerate() {

@@ -6,7 +6,7 @@
 //! the evolved density stays at ρ0 until the material is compressed.
 
 use super::particles::{Derived, State};
-use super::Scheme;
+use super::{Output, Scheme};
 use crate::eos::{Eos, EquationOfState};
 use rayon::prelude::*;
 
@@ -43,7 +43,7 @@ impl Scheme for Ssph {
             });
     }
 
-    fn output_fields<const D: usize>(&self, _d: &Derived<D>) -> Vec<(&'static str, Vec<f64>)> {
+    fn output_fields<const D: usize>(&self, _d: &Derived<D>) -> Vec<Output> {
         Vec::new()
     }
 }
