@@ -545,8 +545,9 @@ pub(crate) fn read_fields(
                 )))
             }
         };
+        // Another writer's `Units` that is not one string is not ours: no unit.
         let unit = if ds.attr_names()?.iter().any(|a| a == UNITS_ATTR) {
-            read_attr_str(&ds, UNITS_ATTR)?
+            read_attr_str(&ds, UNITS_ATTR).unwrap_or_default()
         } else {
             String::new()
         };

@@ -103,7 +103,7 @@ pub fn declare<const D: usize>(modules: &Modules<D>, s: &mut State<D>) {
 
 /// Bytes per particle of the fields `m` owns.
 pub fn field_bytes<const D: usize>(m: &dyn Module<D>) -> usize {
-    let declared = m.columns().iter().map(|c| c.width * std::mem::size_of::<f64>());
+    let declared = m.columns().iter().map(ColumnSpec::bytes);
     m.fields()
         .iter()
         .filter_map(|f| field_size::<D>(f))
@@ -132,10 +132,7 @@ pub fn plan(c: &Config) -> Vec<(&'static str, usize)> {
 fn plan_in<const D: usize>(c: &Config) -> Vec<(&'static str, usize)> {
     let modules = modules::<D>(c);
     let owned: Vec<_> = modules.iter().map(|m| (m.name(), field_bytes(m.as_ref()))).collect();
-    let declared: usize = columns(&modules)
-        .iter()
-        .map(|c| c.width * std::mem::size_of::<f64>())
-        .sum();
+    let declared: usize = columns(&modules).iter().map(ColumnSpec::bytes).sum();
     // The particle arrays and the fields the modules declare.
     let all = State::<D>::particle_bytes() + Derived::<D>::particle_bytes() + declared;
     let hydro = all - owned.iter().map(|(_, b)| b).sum::<usize>();

@@ -126,6 +126,13 @@ pub struct ColumnSpec {
     pub snapshot: bool,
 }
 
+impl ColumnSpec {
+    /// Bytes per particle.
+    pub fn bytes(&self) -> usize {
+        self.width * std::mem::size_of::<f64>()
+    }
+}
+
 #[derive(Debug, PartialEq)]
 struct Column {
     spec: ColumnSpec,
