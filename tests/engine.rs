@@ -162,6 +162,32 @@ fn snapshots_hold_the_gadget_fields_in_id_order() {
     }
 }
 
+/// A `Units` attribute that another tool wrote as something other than one
+/// string reads as no unit; the snapshot still opens and `inspect` lists it.
+#[test]
+fn a_units_attribute_that_is_not_a_string_reads_as_no_unit() {
+    let (_t, dir) = run(
+        "workflows/verification/sod_1d.ej",
+        &["run.end_time=0.005", "output.every=0.005"],
+        &[],
+    );
+    let path = dir.join("snapshot_0001.h5");
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        let ds = f.dataset("PartType0/Density").unwrap();
+        ds.delete_attr("Units").unwrap();
+        let a = ds.new_attr::<f64>().shape(2).create("Units").unwrap();
+        a.write(&[1.0f64, 2.0]).unwrap();
+    }
+    let s = ejecta::io::read_snapshot(&path).unwrap();
+    assert_eq!(s.field("Density").unwrap().unit, "");
+    assert_eq!(s.field("Pressure").unwrap().unit, "Pa");
+    let o = ejecta(&["inspect", path.to_str().unwrap()]);
+    let listing = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{listing}");
+    assert!(listing.contains("Pressure") && listing.contains("Density"), "{listing}");
+}
+
 /// h5py and yt open snapshots the engine wrote, in every dimension, and see
 /// the values the run wrote (tests/python/check_snapshot.py). Needs the
 /// virtual environment scripts/test.sh creates; EJECTA_REQUIRE_PYTHON=1
