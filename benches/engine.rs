@@ -95,7 +95,7 @@ fn engine(c: &mut Criterion) {
     };
     d.av_limiter.fill(1.0);
     c.bench_function("force pass", |b| {
-        b.iter(|| force::pass::<3, CubicSpline>(&space, &nb, &mut s, &mut d, av, false, None, 0..n))
+        b.iter(|| force::pass::<3, CubicSpline, _>(&space, &nb, &mut s, &mut d, av, false, None, 0..n))
     });
 }
 

@@ -73,7 +73,7 @@ impl<S: Scheme> Passes<'_, S> {
         for i in 0..s.len() {
             d.av_limiter[i] = av.limiter(d.div_v[i], d.curl_v[i], d.sound_speed[i], s.h[i]);
         }
-        force::pass::<2, K>(space, &nb, s, d, av, scheme.evolves_density(), None, active);
+        force::pass::<2, K, _>(space, &nb, s, d, av, scheme.evolves_density(), None, active);
     }
 }
 

@@ -69,7 +69,7 @@ impl<const D: usize> Module<D> for Absorber<D> {
                 0.5 * s.mass[i] * (1.0 - keep * keep) * dot(&s.vel[i], &s.vel[i])
             })
         });
-        step.book.energy_absorbed += step.comm.exact_sum(taken);
+        step.book.absorbed += step.comm.exact_sum(taken);
         (&mut s.vel, &s.pos, c).into_par_iter().for_each(|(v, x, &c)| {
             if let Some(keep) = self.decay(x, c, dt) {
                 *v = v.map(|v| v * keep);

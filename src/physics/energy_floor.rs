@@ -24,9 +24,9 @@ impl<const D: usize> Module<D> for EnergyFloor {
         let u = &s.u;
         let added = crate::parallel::accumulate(s.len(), |i| -s.mass[i] * u[i].min(0.0));
         let book = &mut *step.book;
-        book.energy_injected += step.comm.exact_sum(added);
-        book.energy += count;
-        book.lowest_energy = book.lowest_energy.min(step.comm.min_f64(lowest));
+        book.injected += step.comm.exact_sum(added);
+        book.raised += count;
+        book.lowest = book.lowest.min(step.comm.min_f64(lowest));
         s.u.par_iter_mut().filter(|u| **u < 0.0).for_each(|u| *u = 0.0);
     }
 }

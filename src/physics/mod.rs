@@ -4,10 +4,10 @@
 //! none of them by name. A scene that does not ask for a module does not
 //! hold it and runs none of its loops.
 //!
-//! The pair terms stay in the passes (`sph::density`, `sph::force`), where
-//! they are monomorphised over dimension, kernel and scheme; a module's
-//! hooks run once per pass over the particles, so one dynamic call each
-//! costs nothing measurable.
+//! A module's hooks run once per pass over the particles, so one dynamic
+//! call each costs nothing measurable. A pair term runs for every pair: it
+//! implements [`ForceTerm`], a type the force pass (`sph::force`) is
+//! monomorphised over with the dimension, kernel and scheme.
 
 pub mod absorber;
 pub mod energy_floor;
@@ -17,7 +17,6 @@ pub mod viscosity;
 
 use crate::config::Config;
 use crate::parallel::comm::Comm;
-use crate::run::simulation::Clamps;
 use crate::sph::arrays::ColumnSpec;
 use crate::sph::particles::{Derived, State};
 
@@ -61,23 +60,82 @@ pub trait Module<const D: usize>: Send + Sync {
     }
 }
 
+/// A module's term in the force pass, evaluated for every neighbour pair
+/// (i, j) next to the scheme's pressure terms.
+pub trait ForceTerm: Copy + Send + Sync {
+    /// The per-particle fields the term reads, gathered once per pass.
+    type Fields<'a>: Sync;
+
+    /// Gathers the fields from the state of the pass. `rings` is true in
+    /// axisymmetric runs. The outputs of the pass (`acc`, `du`,
+    /// `v_signal`) are not readable here.
+    fn fields<'a, const D: usize>(&self, s: &'a State<D>, d: &'a Derived<D>, rings: bool) -> Self::Fields<'a>;
+
+    /// The pair's term: returns the factor f of its acceleration on i,
+    /// −f (x_i − x_j), and adds its heating of i and its signal velocity
+    /// to `sums`.
+    fn pair(&self, f: &Self::Fields<'_>, pair: &Pair, sums: &mut PairSums) -> f64;
+}
+
+/// One neighbour pair of the force pass.
+pub struct Pair {
+    pub i: usize,
+    pub j: usize,
+    /// v_ij · r_ij.
+    pub vdotr: f64,
+    /// |r_ij|.
+    pub r: f64,
+    /// ∇W/r at h_i and at h_j.
+    pub gi: f64,
+    pub gj: f64,
+}
+
+/// What the pair terms of particle i add up to over its neighbours.
+pub struct PairSums {
+    /// du_i/dt.
+    pub du: f64,
+    /// The largest signal velocity of i's pairs, from 2 c_i up.
+    pub v_signal: f64,
+}
+
 /// What `Module::after_step` sees of the step besides the particles.
 pub struct StepEnd<'a> {
     pub dt: f64,
     /// The ranks the run spans: sums and counts are over all of them.
     pub comm: &'a Comm,
-    pub book: &'a mut Clamps,
+    pub book: &'a mut Ledger,
+}
+
+/// What the modules add to or take from the scene's energy, booked after
+/// each step and carried in checkpoints, so that the energy error stays an
+/// error.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Ledger {
+    /// Negative internal energies of condensed matter raised to 0.
+    pub raised: u64,
+    /// The lowest such energy (J/kg).
+    pub lowest: f64,
+    /// The energy those raises added, Σ m (0 − u) (J).
+    pub injected: f64,
+    /// The kinetic energy absorbing layers took out of the scene (J).
+    pub absorbed: f64,
 }
 
 /// The modules of a scene, each once, in the order the engine calls them.
 pub type Modules<const D: usize> = Vec<Box<dyn Module<D>>>;
 
+/// The scene's term of the force pass: the artificial viscosity, which
+/// every scene has. Its module (the limiter) is the same value.
+pub type SceneForceTerm = viscosity::Viscosity;
+
+/// The force pass's term for the configuration.
+pub fn force_term(c: &Config) -> SceneForceTerm {
+    viscosity::Viscosity::from(&c.viscosity)
+}
+
 /// The modules the configuration switches on.
 pub fn modules<const D: usize>(c: &Config) -> Modules<D> {
-    let mut m: Modules<D> = vec![
-        Box::new(viscosity::Viscosity::from(&c.viscosity)),
-        Box::new(peak_pressure::PeakPressure),
-    ];
+    let mut m: Modules<D> = vec![Box::new(force_term(c)), Box::new(peak_pressure::PeakPressure)];
     if let Some(g) = &c.gravity {
         m.push(Box::new(gravity::Uniform::new(g)));
     }

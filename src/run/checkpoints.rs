@@ -10,6 +10,7 @@ use crate::config::Config;
 use crate::io::error::Action;
 use crate::io::{self, Checkpoint, CheckpointContent, Field, IoError, IoErrorKind, Value};
 use crate::parallel::comm::Comm;
+use crate::physics::Ledger;
 use crate::sph::arrays::{ColumnSpec, Element};
 use crate::sph::particles::State;
 use crate::workflow::Workflow;
@@ -179,10 +180,10 @@ impl Store {
             ("SnapshotsWritten", Value::U64(schedule.snapshots)),
             ("CheckpointIndex", Value::U64(schedule.checkpoints)),
             ("MovedSinceSort", Value::F64(engine.moved_since_sort)),
-            ("ClampedEnergies", Value::U64(sim.clamps().energy)),
-            ("LowestClampedEnergy", Value::F64(sim.clamps().lowest_energy)),
-            ("InjectedEnergy", Value::F64(sim.clamps().energy_injected)),
-            ("AbsorbedEnergy", Value::F64(sim.clamps().energy_absorbed)),
+            ("ClampedEnergies", Value::U64(sim.clamps().energy.raised)),
+            ("LowestClampedEnergy", Value::F64(sim.clamps().energy.lowest)),
+            ("InjectedEnergy", Value::F64(sim.clamps().energy.injected)),
+            ("AbsorbedEnergy", Value::F64(sim.clamps().energy.absorbed)),
             ("ClampedSmoothingLengths", Value::U64(sim.clamps().h_max)),
             ("RetriedSteps", Value::U64(sim.clamps().retried_steps)),
             ("Dimension", Value::U64(D as u64)),
@@ -382,25 +383,28 @@ pub fn restored_state<const D: usize>(
         energy_initial: c.f64("EnergyInitial")?,
         last_dt: c.f64("Dt")?,
     };
-    let energy = c.u64("ClampedEnergies")?;
-    let clamps = Clamps {
-        energy,
+    let raised = c.u64("ClampedEnergies")?;
+    let energy = Ledger {
+        raised,
         // Files written before it was booked: unknown if any energy was raised.
-        energy_injected: if c.has("InjectedEnergy") {
+        injected: if c.has("InjectedEnergy") {
             c.f64("InjectedEnergy")?
-        } else if energy == 0 {
+        } else if raised == 0 {
             0.0
         } else {
             f64::NAN
         },
-        lowest_energy: c.f64("LowestClampedEnergy")?,
+        lowest: c.f64("LowestClampedEnergy")?,
         // Files written before it was booked come from runs without
         // absorbing layers, which absorb nothing.
-        energy_absorbed: if c.has("AbsorbedEnergy") {
+        absorbed: if c.has("AbsorbedEnergy") {
             c.f64("AbsorbedEnergy")?
         } else {
             0.0
         },
+    };
+    let clamps = Clamps {
+        energy,
         // A diagnostic counter; files written before it existed resume from 0.
         h_max: c.u64("ClampedSmoothingLengths").unwrap_or(0),
         retried_steps: c.u64("RetriedSteps").unwrap_or(0),

@@ -324,9 +324,9 @@ impl<'a, const D: usize> Run<'a, D> {
             // The largest rank's.
             peak_memory_bytes: peak_memory().map(|m| comm.max_u64(m)),
             module_bytes: crate::physics::held(&sim.settings().modules, sim.state(), sim.derived(), sim.state().len()),
-            energy_error: relative(energy(sim) + sim.clamps().energy_absorbed - energy0, norm),
-            energy_injected_relative: relative(sim.clamps().energy_injected, norm),
-            energy_absorbed_relative: relative(sim.clamps().energy_absorbed, norm),
+            energy_error: relative(energy(sim) + sim.clamps().energy.absorbed - energy0, norm),
+            energy_injected_relative: relative(sim.clamps().energy.injected, norm),
+            energy_absorbed_relative: relative(sim.clamps().energy.absorbed, norm),
             min_time_step: self.min_time_step,
             timings: Timings {
                 words_sent: comm.sum_u64(sim.timings().words_sent),
@@ -357,12 +357,12 @@ fn report(summary: &RunSummary, c: &Config) {
             summary.clamps.retried_steps
         );
     }
-    if summary.clamps.energy > 0 {
+    if summary.clamps.energy.raised > 0 {
         tracing::warn!(
             "raised {} negative internal energies of condensed matter to 0 (lowest {:e} J/kg), injecting {:e} J ({:.2e} of the energy)",
-            summary.clamps.energy,
-            summary.clamps.lowest_energy,
-            summary.clamps.energy_injected,
+            summary.clamps.energy.raised,
+            summary.clamps.energy.lowest,
+            summary.clamps.energy.injected,
             summary.energy_injected_relative
         );
     }

@@ -75,10 +75,10 @@ pub struct RunSummary {
     /// end of the run (the hydrodynamics first; the first rank's).
     pub module_bytes: Vec<(&'static str, f64)>,
     pub energy_error: f64,
-    /// `clamps.energy_injected` relative to the energy the error is measured
+    /// `clamps.energy.injected` relative to the energy the error is measured
     /// against.
     pub energy_injected_relative: f64,
-    /// `clamps.energy_absorbed`, likewise; the error counts it as energy
+    /// `clamps.energy.absorbed`, likewise; the error counts it as energy
     /// that left the scene.
     pub energy_absorbed_relative: f64,
     /// The shortest stable time step of this process's steps.
@@ -382,7 +382,7 @@ fn settings<const D: usize>(c: &Config) -> Settings<D> {
             h_min: c.kernel.h_min.unwrap_or(0.0),
             h_max: c.kernel.h_max.unwrap_or(f64::INFINITY),
         },
-        viscosity: (&c.viscosity).into(),
+        force_term: crate::physics::force_term(c),
         geometry: match c.geometry {
             crate::config::Geometry::Cartesian => Geometry::Cartesian,
             crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(RingKernel::new(c.kernel.kind)),
@@ -502,10 +502,10 @@ impl RunSummary {
                 t.checkpoint / self.checkpoints_written.max(1) as f64
             ),
             format!("energy_error {:.4e}", self.energy_error),
-            format!("energy_clamps {}", self.clamps.energy),
-            format!("energy_injected {:.6e}", self.clamps.energy_injected),
+            format!("energy_clamps {}", self.clamps.energy.raised),
+            format!("energy_injected {:.6e}", self.clamps.energy.injected),
             format!("energy_injected_relative {:.4e}", self.energy_injected_relative),
-            format!("energy_absorbed {:.6e}", self.clamps.energy_absorbed),
+            format!("energy_absorbed {:.6e}", self.clamps.energy.absorbed),
             format!("energy_absorbed_relative {:.4e}", self.energy_absorbed_relative),
             format!("h_max_clamps {}", self.clamps.h_max),
             format!("retried_steps {}", self.clamps.retried_steps),

@@ -184,11 +184,11 @@ fn header<const D: usize>(sim: &dyn Engine<D>, config: &Config) -> SnapshotHeade
         scheme: sim.scheme_name().to_string(),
         num_part: sim.total() as u64,
         // Unknown (NaN) after resuming a checkpoint that did not book it.
-        energy_injected: Some(sim.clamps().energy_injected).filter(|e| !e.is_nan()),
+        energy_injected: Some(sim.clamps().energy.injected).filter(|e| !e.is_nan()),
         energy_absorbed: config
             .domain
             .absorbing
             .is_some()
-            .then_some(sim.clamps().energy_absorbed),
+            .then_some(sim.clamps().energy.absorbed),
     }
 }

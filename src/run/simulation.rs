@@ -10,8 +10,7 @@ use crate::ic::calibration::Given;
 use crate::integrate;
 use crate::kernel::Kernel;
 use crate::parallel::comm::Comm;
-use crate::physics::viscosity::Viscosity;
-use crate::physics::{Modules, StepEnd};
+use crate::physics::{Ledger, Modules, SceneForceTerm, StepEnd};
 use crate::sph::density::{self, Smoothing};
 use crate::sph::geometry::Geometry;
 use crate::sph::particles::{Derived, State};
@@ -31,8 +30,8 @@ const RESORT_FRACTION: f64 = 0.02;
 pub struct Settings<const D: usize> {
     pub cfl: f64,
     pub smoothing: Smoothing,
-    /// The viscosity's pair term, which the force pass evaluates.
-    pub viscosity: Viscosity,
+    /// The term the force pass adds to the scheme's (`physics::force_term`).
+    pub force_term: SceneForceTerm,
     pub geometry: Geometry,
     /// The scene's physics modules (`physics::modules`), called in order.
     pub modules: Modules<D>,
@@ -386,12 +385,12 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.close_density();
         let (s, d) = (&mut self.state, &mut self.derived);
         let n = s.len();
-        force::pass::<D, K>(
+        force::pass::<D, K, _>(
             &self.space,
             &nb,
             s,
             d,
-            self.settings.viscosity,
+            self.settings.force_term,
             self.scheme.evolves_density(),
             self.settings.geometry.rings(),
             0..n,
@@ -575,7 +574,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let mut end = StepEnd {
             dt,
             comm: &self.comm,
-            book: &mut self.clamps,
+            book: &mut self.clamps.energy,
         };
         for m in &self.settings.modules {
             m.after_step(&mut self.state, &self.derived, &mut end);
@@ -732,14 +731,8 @@ fn check_state<const D: usize>(s: &State<D>, energy_scale: &[f64]) -> Result<(),
 /// Values raised to a floor, and steps taken again, for the run's report.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Clamps {
-    /// Negative internal energies of condensed matter raised to 0.
-    pub energy: u64,
-    /// The lowest such energy (J/kg).
-    pub lowest_energy: f64,
-    /// The energy those raises added, Σ m (0 − u) (J).
-    pub energy_injected: f64,
-    /// The kinetic energy absorbing layers took out of the scene (J).
-    pub energy_absorbed: f64,
+    /// The modules' energy ledger.
+    pub energy: Ledger,
     /// Particle evaluations whose smoothing length was held at `h_max`
     /// (each has fewer neighbours than the kernel asks for).
     pub h_max: u64,

@@ -1,12 +1,13 @@
 //! The force pass: pairwise-antisymmetric momentum and energy equations in
-//! the shared form of the module docs, plus artificial viscosity. Each pair
-//! is evaluated from both sides with the same symmetric expression, so the
-//! forces cancel exactly and sums run in a fixed (Morton) order.
+//! the shared form of the module docs, plus a module's pair term (the
+//! artificial viscosity) through [`ForceTerm`]. Each pair is evaluated from
+//! both sides with the same symmetric expression, so the forces cancel
+//! exactly and sums run in a fixed (Morton) order.
 
 use super::geometry::{RingKernel, RingPair};
 use super::particles::{Derived, State};
 use crate::kernel::{Factors, Kernel};
-use crate::physics::viscosity::Viscosity;
+use crate::physics::{ForceTerm, Pair, PairSums};
 use crate::tree::space::dot;
 use crate::tree::{entry, Neighbours, Space};
 use rayon::prelude::*;
@@ -14,19 +15,24 @@ use rayon::prelude::*;
 /// Writes `s.acc`, `s.du` and `d.v_signal` (and `s.drho` where density is
 /// evolved) of the particles in `active`, reading their neighbours
 /// wherever they are. With `rings` (axisymmetric runs) the scheme's terms
-/// come from the ring kernel and the grad-h and viscous terms from the
+/// come from the ring kernel and the grad-h and pair terms from the
 /// planar kernel with images, the one h follows.
 #[allow(clippy::too_many_arguments)]
-pub fn pass<const D: usize, K: Kernel<D>>(
+pub fn pass<const D: usize, K: Kernel<D>, T: ForceTerm>(
     space: &Space<D>,
     nb: &Neighbours,
     s: &mut State<D>,
     d: &mut Derived<D>,
-    av: Viscosity,
+    term: T,
     evolve_density: bool,
     rings: Option<&RingKernel>,
     active: std::ops::Range<usize>,
 ) {
+    // The outputs leave the state while the pass reads it; nothing is
+    // allocated or copied.
+    let mut acc = std::mem::take(&mut s.acc);
+    let mut du = std::mem::take(&mut s.du);
+    let mut v_signal = std::mem::take(&mut d.v_signal);
     let factors: Vec<Factors> = s.h.par_iter().map(|&h| K::factors(h)).collect();
     let inputs = Inputs {
         pos: &s.pos,
@@ -36,23 +42,24 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         coef: &d.force_coef,
         grad_h: &d.grad_h,
         vel: &d.vel,
-        // The viscosity's density is the one the planar sums see: η for rings.
-        rho: if rings.is_some() { &d.rho_sum } else { &d.rho },
         sound_speed: &d.sound_speed,
-        limiter: &d.av_limiter,
     };
-    (&mut s.acc, &mut s.du, &mut d.v_signal)
+    let fields = term.fields(&*s, &*d, rings.is_some());
+    (&mut acc, &mut du, &mut v_signal)
         .into_par_iter()
         .enumerate()
         .for_each(|(i, (acc, du, vsig))| {
             if !active.contains(&i) {
                 return;
             }
+            let t = (&term, &fields);
             (*acc, *du, *vsig) = match rings {
-                None => pair_sums::<D, K>(space, i, nb.of(i), &inputs, av),
-                Some(k) => ring_pair_sums::<D, K>(space, k, i, nb.of(i), &inputs, av),
+                None => pair_sums::<D, K, T>(space, i, nb.of(i), &inputs, t),
+                Some(k) => ring_pair_sums::<D, K, T>(space, k, i, nb.of(i), &inputs, t),
             };
         });
+    drop(fields);
+    (s.acc, s.du, d.v_signal) = (acc, du, v_signal);
     if evolve_density {
         // Continuity: dρ/dt = −ρ ∇·v.
         (&mut s.drho[active.clone()], &d.rho[active.clone()], &d.div_v[active])
@@ -70,19 +77,19 @@ struct Inputs<'a, const D: usize> {
     coef: &'a [f64],
     grad_h: &'a [f64],
     vel: &'a [[f64; D]],
-    /// Density in the viscosity.
-    rho: &'a [f64],
     sound_speed: &'a [f64],
-    limiter: &'a [f64],
 }
 
+/// The pair term and the fields it reads.
+type Term<'a, 'f, T> = (&'a T, &'a <T as ForceTerm>::Fields<'f>);
+
 #[inline]
-fn pair_sums<const D: usize, K: Kernel<D>>(
+fn pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
     space: &Space<D>,
     i: usize,
     nbrs: &[u32],
     p: &Inputs<D>,
-    av: Viscosity,
+    (term, fields): Term<T>,
 ) -> ([f64; D], f64, f64) {
     let (pos, mass, w, g, vel, corr) = (p.pos, p.mass, p.weight, p.coef, p.vel, p.grad_h);
     let c = p.sound_speed;
@@ -90,8 +97,10 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
     let support_i = fi.support;
     let mut acc = [0.0; D];
     let mut du_pressure = 0.0;
-    let mut du_visc = 0.0;
-    let mut vsig_max = 2.0 * c[i];
+    let mut sums = PairSums {
+        du: 0.0,
+        v_signal: 2.0 * c[i],
+    };
     for &e in nbrs {
         let (j, image) = entry(e);
         let dx = space.separation(&pos[i], &space.image(&pos[j], image));
@@ -117,56 +126,14 @@ fn pair_sums<const D: usize, K: Kernel<D>>(
         let aj = g[j] * (w[i] - corr[j] * mass[i]);
         let pair = w[i] * ai * gi + w[j] * aj * gj;
         du_pressure += ai * gi * vdotr;
-        let visc = viscosity_of_pair(p, av, (i, j), (vdotr, r), (gi, gj), (&mut vsig_max, &mut du_visc));
-        let scale = pair / mass[i] + visc;
+        let extra = term.pair(fields, &Pair { i, j, vdotr, r, gi, gj }, &mut sums);
+        let scale = pair / mass[i] + extra;
         for a in 0..D {
             acc[a] -= scale * dx[a];
         }
     }
-    let du = w[i] / mass[i] * du_pressure + du_visc;
-    (acc, du, vsig_max)
-}
-
-/// m_j Π_ij ∇̄W/r for an approaching pair with signal velocity and
-/// approach speed `(vsig, wij)` and kernel gradients `(gi, gj)` (∇W/r at
-/// h_i and h_j).
-#[inline(always)]
-fn viscous_term<const D: usize>(
-    p: &Inputs<D>,
-    av: Viscosity,
-    (i, j): (usize, usize),
-    (vsig, wij): (f64, f64),
-    (gi, gj): (f64, f64),
-) -> f64 {
-    let rho_ij = 0.5 * (p.rho[i] + p.rho[j]);
-    let pi = av.pi(vsig, wij, rho_ij, 0.5 * (p.limiter[i] + p.limiter[j]));
-    p.mass[j] * pi * 0.5 * (gi + gj)
-}
-
-/// The viscosity of pair (i, j) at v_ij·r_ij = `vdotr` and distance `r`:
-/// m_j Π_ij ∇̄W/r for an approaching pair, 0 for a receding one. Raises
-/// `vsig_max` to the pair's signal velocity and adds its heating to
-/// `du_visc`.
-#[inline(always)]
-fn viscosity_of_pair<const D: usize>(
-    p: &Inputs<D>,
-    av: Viscosity,
-    (i, j): (usize, usize),
-    (vdotr, r): (f64, f64),
-    g: (f64, f64),
-    (vsig_max, du_visc): (&mut f64, &mut f64),
-) -> f64 {
-    let c = p.sound_speed;
-    if vdotr < 0.0 {
-        let wij = vdotr / r;
-        let vsig = av.signal(c[i], c[j], wij);
-        *vsig_max = vsig_max.max(vsig);
-        let visc = viscous_term(p, av, (i, j), (vsig, wij), g);
-        *du_visc += 0.5 * visc * vdotr;
-        return visc;
-    }
-    *vsig_max = vsig_max.max(c[i] + c[j]);
-    0.0
+    let du = w[i] / mass[i] * du_pressure + sums.du;
+    (acc, du, sums.v_signal)
 }
 
 /// `pair_sums` for rings (`sph::geometry`). From the Lagrangian with the
@@ -178,13 +145,13 @@ fn viscosity_of_pair<const D: usize>(
 /// the first sum over the rings, the last over rings and images, and
 /// m_i du_i/dt = w_i g_i dw̄_i/dt, so energy is conserved exactly.
 #[inline]
-fn ring_pair_sums<const D: usize, K: Kernel<D>>(
+fn ring_pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
     space: &Space<D>,
     k: &RingKernel,
     i: usize,
     nbrs: &[u32],
     p: &Inputs<D>,
-    av: Viscosity,
+    (term, fields): Term<T>,
 ) -> ([f64; D], f64, f64) {
     let (pos, mass, w, g, vel, corr) = (p.pos, p.mass, p.weight, p.coef, p.vel, p.grad_h);
     let c = p.sound_speed;
@@ -195,11 +162,13 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>>(
     let s0 = k.at(&RingPair::new(0.0, 0.0, 0.0, ri, ri), fi.support, fi.inv_support);
     let self_r = own * w[i] * (s0.dri + s0.drj);
     let mut force = [0.0; D];
-    let mut acc_visc = [0.0; D];
+    let mut acc_extra = [0.0; D];
     force[0] = -self_r;
     let mut dw_dt = w[i] * (s0.dri + s0.drj) * vel[i][0];
-    let mut du_visc = 0.0;
-    let mut vsig_max = 2.0 * c[i];
+    let mut sums = PairSums {
+        du: 0.0,
+        v_signal: 2.0 * c[i],
+    };
     for &e in nbrs {
         let (j, image) = entry(e);
         let dx = space.separation(&pos[i], &space.image(&pos[j], image));
@@ -220,10 +189,10 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>>(
         // Grad-h terms, along the planar separation.
         let ch = own * corr[i] * gi + w[j] * g[j] * corr[j] * gj;
         dw_dt -= corr[i] * gi * vdotr;
-        let visc = viscosity_of_pair(p, av, (i, j), (vdotr, r), (gi, gj), (&mut vsig_max, &mut du_visc));
+        let extra = term.pair(fields, &Pair { i, j, vdotr, r, gi, gj }, &mut sums);
         for a in 0..D {
             force[a] += ch * dx[a];
-            acc_visc[a] -= visc * dx[a];
+            acc_extra[a] -= extra * dx[a];
         }
         if image == 0 {
             let rj = pos[j][0];
@@ -236,6 +205,6 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>>(
             dw_dt += w[j] * (si.dri * vel[i][0] + si.drj * vel[j][0] + si.dzi * dv[1]);
         }
     }
-    let acc = std::array::from_fn(|a| force[a] / mass[i] + acc_visc[a]);
-    (acc, own * dw_dt / mass[i] + du_visc, vsig_max)
+    let acc = std::array::from_fn(|a| force[a] / mass[i] + acc_extra[a]);
+    (acc, own * dw_dt / mass[i] + sums.du, sums.v_signal)
 }

@@ -379,12 +379,12 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let t1 = Instant::now();
         self.timings.exchange += (t1 - t).as_secs_f64();
         let evolve = self.scheme.evolves_density();
-        force::pass::<D, K>(
+        force::pass::<D, K, _>(
             &self.space,
             &nb,
             &mut s,
             &mut d,
-            self.settings.viscosity,
+            self.settings.force_term,
             evolve,
             self.settings.geometry.rings(),
             at..at + n,
