@@ -142,6 +142,23 @@ fn shocktube_3d_disph_is_bitwise_on_1_to_4_ranks() {
     ranks_match_serial(SHOCKTUBE, &sets.iter().map(String::as_str).collect::<Vec<_>>());
 }
 
+/// A yielding planar impact: the deviatoric stress and the plastic strain
+/// cross ranks with their particles, and its predicted value reaches the
+/// halo.
+#[test]
+fn an_elastic_plastic_impact_is_bitwise_on_1_to_4_ranks() {
+    ranks_match_serial(
+        "workflows/verification/elastic_wave_al_1d.ej",
+        &[
+            "body.flyer.velocity=(200 m/s)",
+            "body.flyer.lattice.spacing=20 um",
+            "body.target.lattice.spacing=20 um",
+            "run.end_time=0.3 us",
+            "output.every=0.1 us",
+        ],
+    );
+}
+
 /// Resumes the checkpoint `file` on `ranks` ranks into `out`.
 fn resume(ranks: usize, file: &Path, out: &Path, ck: &Path) -> Output {
     output(

@@ -196,6 +196,23 @@ fn shocktube_3d(scheme: &str) -> Case {
     )
 }
 
+/// A yielding planar impact: the deviatoric stress, its rate and the
+/// plastic strain are state a checkpoint must hold.
+fn elastic_plastic_1d(scheme: &str) -> Case {
+    Case::new(
+        "workflows/verification/elastic_wave_al_1d.ej",
+        &[
+            &format!("simulation.scheme={scheme}"),
+            "body.flyer.velocity=(200 m/s)",
+            "body.flyer.lattice.spacing=5 um",
+            "body.target.lattice.spacing=5 um",
+            "run.end_time=0.3 us",
+            "output.every=0.1 us",
+            "checkpoint.every_steps=60",
+        ],
+    )
+}
+
 /// Kill -9 twice (early, then a third of the way), resume each time with
 /// another thread count; the snapshots are those of the uninterrupted run.
 fn killed_twice_resumes_bitwise(case: Case) {
@@ -229,6 +246,11 @@ fn kill_9_and_resume_is_bitwise_2d_ssph() {
 #[test]
 fn kill_9_and_resume_is_bitwise_2d_disph() {
     killed_twice_resumes_bitwise(sedov_2d("disph"));
+}
+
+#[test]
+fn kill_9_and_resume_is_bitwise_with_strength() {
+    killed_twice_resumes_bitwise(elastic_plastic_1d("ssph"));
 }
 
 #[test]

@@ -203,6 +203,42 @@ pub struct Material {
     pub eos: Eos,
     /// Where the parameters come from (presets record their literature source).
     pub source: Option<String>,
+    /// Material strength; a fluid (none) carries no deviatoric stress.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strength: Option<Strength>,
+}
+
+/// Elastic–plastic strength: Hooke's law for the deviatoric stress with a
+/// yield surface it is returned to (Wilkins 1964; Libersky & Petschek 1991).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Strength {
+    /// Shear modulus G (Pa).
+    pub shear_modulus: f64,
+    pub yield_model: Yield,
+}
+
+/// The yield surface.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Yield {
+    /// Von Mises with a constant yield stress Y (Pa): √(3 J₂) ≤ Y.
+    VonMises { stress: f64 },
+}
+
+impl Yield {
+    /// Its name in workflows and snapshots.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Yield::VonMises { .. } => "von_mises",
+        }
+    }
+
+    /// The yield stress Y (Pa).
+    pub fn stress(&self) -> f64 {
+        match self {
+            Yield::VonMises { stress } => *stress,
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

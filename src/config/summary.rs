@@ -156,6 +156,9 @@ pub fn summary(c: &Config) -> String {
         let _ = writeln!(s, "  absorbing   {} m inside {}", a.width, faces_str(c, &a.faces));
     }
     let mut physics = vec!["hydrodynamics"];
+    if c.materials.iter().any(|m| m.strength.is_some()) {
+        physics.push("elastic-plastic strength");
+    }
     if c.gravity.is_some() {
         physics.push("uniform gravity");
     }
@@ -179,6 +182,15 @@ pub fn summary(c: &Config) -> String {
     }
     for m in &c.materials {
         let _ = writeln!(s, "  material    {}: {}", m.name, m.eos.describe());
+        if let Some(st) = &m.strength {
+            let _ = writeln!(
+                s,
+                "              strength: G {:e} Pa, {} yield stress {:e} Pa",
+                num(st.shear_modulus),
+                st.yield_model.name(),
+                num(st.yield_model.stress())
+            );
+        }
         if let Some(src) = &m.source {
             let _ = writeln!(s, "              source: {src}");
         }

@@ -19,7 +19,8 @@ use crate::tree::space::dot;
 use crate::tree::Space;
 use rayon::prelude::*;
 
-/// Half kick of velocity, energy and (where evolved) density.
+/// Half kick of velocity, energy, (where evolved) density and the
+/// modules' evolved fields.
 pub fn kick<const D: usize>(s: &mut State<D>, half_dt: f64, evolve_density: bool) {
     (&mut s.vel, &s.acc).into_par_iter().for_each(|(v, a)| {
         for k in 0..D {
@@ -32,6 +33,7 @@ pub fn kick<const D: usize>(s: &mut State<D>, half_dt: f64, evolve_density: bool
             .into_par_iter()
             .for_each(|(rho, dr)| *rho += dr * half_dt);
     }
+    s.columns.kick(half_dt);
 }
 
 /// Drift positions with the half-step velocities, wrapping periodic axes
@@ -67,6 +69,7 @@ pub fn predict<const D: usize>(s: &State<D>, d: &mut Derived<D>, half_dt: f64, e
             .into_par_iter()
             .for_each(|(p, r, dr)| *p = r + dr * half_dt);
     }
+    s.columns.predict_into(&mut d.columns, half_dt);
 }
 
 /// Largest relative volume change |∇·v| Δt allowed in one step.

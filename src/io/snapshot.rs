@@ -401,6 +401,11 @@ pub(crate) fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Re
         if let Some(source) = &m.source {
             attr_str(&g, "Source", source)?;
         }
+        if let Some(strength) = &m.strength {
+            attr_scalar(&g, "ShearModulus", strength.shear_modulus)?;
+            attr_str(&g, "Yield", strength.yield_model.name())?;
+            attr_scalar(&g, "YieldStress", strength.yield_model.stress())?;
+        }
     }
     Ok(())
 }

@@ -26,11 +26,13 @@ fn materials() -> Vec<Material> {
             }
             .into(),
             source: Some("Benz & Asphaug (1999)".into()),
+            strength: None,
         },
         Material {
             name: "air".into(),
             eos: IdealGas { gamma: 1.4 }.into(),
             source: None,
+            strength: None,
         },
     ]
 }

@@ -13,6 +13,7 @@ pub mod absorber;
 pub mod energy_floor;
 pub mod gravity;
 pub mod peak_pressure;
+pub mod strength;
 pub mod viscosity;
 
 use crate::config::Config;
@@ -133,9 +134,25 @@ pub fn force_term(c: &Config) -> SceneForceTerm {
     viscosity::Viscosity::from(&c.viscosity)
 }
 
-/// The modules the configuration switches on.
+/// The force pass's term of a scene with strength, in place of
+/// [`force_term`]'s.
+pub fn solid_term(c: &Config) -> Option<strength::Solid> {
+    let any = c.materials.iter().any(|m| m.strength.is_some());
+    any.then(|| strength::Solid {
+        viscosity: force_term(c),
+    })
+}
+
+/// The modules the configuration switches on. Strength comes first: the
+/// sound speed it sets after the density pass is the one the viscosity's
+/// limiter reads.
 pub fn modules<const D: usize>(c: &Config) -> Modules<D> {
-    let mut m: Modules<D> = vec![Box::new(force_term(c)), Box::new(peak_pressure::PeakPressure)];
+    let mut m: Modules<D> = Vec::new();
+    if let Some(s) = strength::Strength::new(&c.materials) {
+        m.push(Box::new(s));
+    }
+    m.push(Box::new(force_term(c)));
+    m.push(Box::new(peak_pressure::PeakPressure));
     if let Some(g) = &c.gravity {
         m.push(Box::new(gravity::Uniform::new(g)));
     }
@@ -152,16 +169,21 @@ pub fn columns<const D: usize>(modules: &Modules<D>) -> Vec<ColumnSpec> {
 }
 
 /// Gives `s` the fields of `modules` it does not hold yet, each particle
-/// at the field's initial value.
-pub fn declare<const D: usize>(modules: &Modules<D>, s: &mut State<D>) {
+/// at the field's initial value, and `d` the predicted twins of the
+/// evolved ones.
+pub fn declare<const D: usize>(modules: &Modules<D>, s: &mut State<D>, d: &mut Derived<D>) {
+    let n = s.len();
     for spec in columns(modules) {
-        s.columns.declare(spec, s.len());
+        s.columns.declare(spec, n);
+        if let Some(twin) = spec.predicted() {
+            d.columns.declare(twin, d.pressure.len());
+        }
     }
 }
 
 /// Bytes per particle of the fields `m` owns.
 pub fn field_bytes<const D: usize>(m: &dyn Module<D>) -> usize {
-    let declared = m.columns().iter().map(ColumnSpec::bytes);
+    let declared = m.columns().iter().map(ColumnSpec::held_bytes);
     m.fields()
         .iter()
         .filter_map(|f| field_size::<D>(f))
@@ -190,7 +212,7 @@ pub fn plan(c: &Config) -> Vec<(&'static str, usize)> {
 fn plan_in<const D: usize>(c: &Config) -> Vec<(&'static str, usize)> {
     let modules = modules::<D>(c);
     let owned: Vec<_> = modules.iter().map(|m| (m.name(), field_bytes(m.as_ref()))).collect();
-    let declared: usize = columns(&modules).iter().map(ColumnSpec::bytes).sum();
+    let declared: usize = columns(&modules).iter().map(ColumnSpec::held_bytes).sum();
     // The particle arrays and the fields the modules declare.
     let all = State::<D>::particle_bytes() + Derived::<D>::particle_bytes() + declared;
     let hydro = all - owned.iter().map(|(_, b)| b).sum::<usize>();
@@ -204,9 +226,13 @@ pub fn held<const D: usize>(modules: &Modules<D>, s: &State<D>, d: &Derived<D>, 
     let owned: Vec<_> = modules
         .iter()
         .map(|m| {
-            let names = m.fields().iter().copied().chain(m.columns().iter().map(|c| c.name));
-            let bytes = names.map(|f| s.held_bytes(f).or_else(|| d.held_bytes(f)).unwrap_or(0));
-            (m.name(), bytes.sum::<usize>())
+            let fields = m.fields().iter().map(|&f| s.held_bytes(f).or_else(|| d.held_bytes(f)));
+            // An evolved field is held twice: in the state and predicted.
+            let declared = m
+                .columns()
+                .iter()
+                .map(|c| s.held_bytes(c.name).map(|b| b + d.held_bytes(c.name).unwrap_or(0)));
+            (m.name(), fields.chain(declared).map(|b| b.unwrap_or(0)).sum::<usize>())
         })
         .collect();
     let hydro = s.total_held_bytes() + d.total_held_bytes() - owned.iter().map(|(_, b)| b).sum::<usize>();
@@ -258,6 +284,16 @@ mod tests {
         // State 64 + 24 D, Derived 124 + 8 D bytes at D = 3; the viscosity
         // limiter and the peak pressure 8 bytes each.
         assert_eq!(bytes, [188 + 96 - 8, 8, 8, 0]);
+        // Strength's deviatoric stress (held twice: evolved and predicted),
+        // its rate and the plastic strain, 8 bytes each in 1D; strength
+        // comes first.
+        let solid = config(
+            "elastic.ej",
+            include_str!("../../workflows/verification/elastic_wave_al_1d.ej"),
+        );
+        let plan1 = super::plan(&solid);
+        assert_eq!(plan1[1], ("strength", 32));
+        assert_eq!(plan1[0].1, 188 + 32 - 8);
         for m in modules::<3>(&tube) {
             for f in m.fields() {
                 assert!(field_size::<3>(f).is_some(), "{}: no particle field `{f}`", m.name());

@@ -18,6 +18,7 @@ const PEAK: ColumnSpec = ColumnSpec {
     initial: f64::NEG_INFINITY,
     unit: "Pa",
     snapshot: true,
+    rate: None,
 };
 
 impl<const D: usize> Module<D> for PeakPressure {

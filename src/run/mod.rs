@@ -383,6 +383,7 @@ fn settings<const D: usize>(c: &Config) -> Settings<D> {
             h_max: c.kernel.h_max.unwrap_or(f64::INFINITY),
         },
         force_term: crate::physics::force_term(c),
+        solid: crate::physics::solid_term(c),
         geometry: match c.geometry {
             crate::config::Geometry::Cartesian => Geometry::Cartesian,
             crate::config::Geometry::Axisymmetric => Geometry::Axisymmetric(RingKernel::new(c.kernel.kind)),

@@ -10,6 +10,7 @@ use crate::ic::calibration::Given;
 use crate::integrate;
 use crate::kernel::Kernel;
 use crate::parallel::comm::Comm;
+use crate::physics::strength::Solid;
 use crate::physics::{Ledger, Modules, SceneForceTerm, StepEnd};
 use crate::sph::density::{self, Smoothing};
 use crate::sph::geometry::Geometry;
@@ -32,9 +33,30 @@ pub struct Settings<const D: usize> {
     pub smoothing: Smoothing,
     /// The term the force pass adds to the scheme's (`physics::force_term`).
     pub force_term: SceneForceTerm,
+    /// The term that replaces it in a scene with strength
+    /// (`physics::solid_term`), which is one-dimensional.
+    pub solid: Option<Solid>,
     pub geometry: Geometry,
     /// The scene's physics modules (`physics::modules`), called in order.
     pub modules: Modules<D>,
+}
+
+/// The force pass with the scene's term. Strength is one-dimensional, so
+/// only the 1D engine holds the solid's pass.
+fn force_pass<const D: usize, K: Kernel<D>>(
+    settings: &Settings<D>,
+    space: &Space<D>,
+    nb: &Neighbours,
+    s: &mut State<D>,
+    d: &mut Derived<D>,
+    evolve_density: bool,
+    active: std::ops::Range<usize>,
+) {
+    let rings = settings.geometry.rings();
+    match settings.solid {
+        Some(solid) if D == 1 => force::pass::<D, K, _>(space, nb, s, d, solid, evolve_density, rings, active),
+        _ => force::pass::<D, K, _>(space, nb, s, d, settings.force_term, evolve_density, rings, active),
+    }
 }
 
 /// Seconds spent per part of the step.
@@ -123,10 +145,11 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
     ) -> Result<Self, Failure> {
         let energy_scale = energy_scales(&eos);
         let total = comm.sum_u64(state.len() as u64) as usize;
-        crate::physics::declare(&settings.modules, &mut state);
+        let mut derived = Derived::default();
+        crate::physics::declare(&settings.modules, &mut state, &mut derived);
         let mut sim = Simulation {
             state,
-            derived: Derived::default(),
+            derived,
             space,
             scheme,
             eos,
@@ -263,6 +286,8 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let energy_scale = energy_scales(&eos);
         let mut derived = Derived::default();
         derived.resize(n);
+        let mut state = state;
+        crate::physics::declare(&settings.modules, &mut state, &mut derived);
         derived.v_signal = engine.v_signal;
         match engine.div_v.len() {
             0 => {}
@@ -385,14 +410,13 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         self.close_density();
         let (s, d) = (&mut self.state, &mut self.derived);
         let n = s.len();
-        force::pass::<D, K, _>(
+        force_pass::<D, K>(
+            &self.settings,
             &self.space,
             &nb,
             s,
             d,
-            self.settings.force_term,
             self.scheme.evolves_density(),
-            self.settings.geometry.rings(),
             0..n,
         );
         // Lists are rebuilt at every evaluation: free them now, so they are

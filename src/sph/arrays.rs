@@ -6,6 +6,7 @@
 //! and their restore. Adding a field is one line in the declaration.
 
 use crate::io::{Field, OwnedColumn, OwnedField};
+use rayon::prelude::*;
 
 /// What a per-particle value is to the storage: a zero, a number of
 /// 64-bit words that carry it between processes bit for bit, and a
@@ -124,12 +125,28 @@ pub struct ColumnSpec {
     pub unit: &'static str,
     /// Whether snapshots hold it, as a dataset named as in checkpoints.
     pub snapshot: bool,
+    /// For a field the integrator evolves, the declared field that holds
+    /// its time derivative: kicked with the velocities, and predicted into
+    /// the field of the same name that `Derived` then holds.
+    pub rate: Option<&'static str>,
 }
 
 impl ColumnSpec {
     /// Bytes per particle.
     pub fn bytes(&self) -> usize {
         self.width * std::mem::size_of::<f64>()
+    }
+
+    /// Bytes per particle the field takes in `State` and `Derived`
+    /// together: twice its own for an evolved field, which `Derived`
+    /// holds predicted.
+    pub fn held_bytes(&self) -> usize {
+        self.bytes() * (1 + usize::from(self.rate.is_some()))
+    }
+
+    /// The twin `Derived` holds of an evolved field: its predicted value.
+    pub fn predicted(&self) -> Option<ColumnSpec> {
+        self.rate.map(|_| ColumnSpec { rate: None, ..*self })
     }
 }
 
@@ -187,6 +204,46 @@ impl Columns {
             Some(c) => &mut c.data,
             None => panic!("no particle field `{name}` declared"),
         }
+    }
+
+    /// Two distinct fields, to update.
+    pub fn two_mut(&mut self, name: &str, other: &str) -> (&mut [f64], &mut [f64]) {
+        let at = |n: &str| self.0.iter().position(|c| c.spec.name == n);
+        match (at(name), at(other)) {
+            (Some(a), Some(b)) if a != b => {
+                let (lo, hi) = self.0.split_at_mut(a.max(b));
+                let (first, second) = (&mut lo[a.min(b)], &mut hi[0]);
+                if a < b {
+                    (&mut first.data, &mut second.data)
+                } else {
+                    (&mut second.data, &mut first.data)
+                }
+            }
+            _ => panic!("no distinct particle fields `{name}` and `{other}` declared"),
+        }
+    }
+
+    /// The evolved fields advanced by their rates over `dt` (a kick).
+    pub fn kick(&mut self, dt: f64) {
+        for spec in self.evolved() {
+            let (x, rate) = self.two_mut(spec.name, spec.rate.expect("evolved"));
+            (x, &rate[..]).into_par_iter().for_each(|(x, r)| *x += r * dt);
+        }
+    }
+
+    /// The evolved fields advanced by their rates over `dt`, written into
+    /// the fields of the same name of `out` (a prediction).
+    pub fn predict_into(&self, out: &mut Columns, dt: f64) {
+        for spec in self.evolved() {
+            let (x, rate) = (self.get(spec.name), self.get(spec.rate.expect("evolved")));
+            (out.get_mut(spec.name), x, rate)
+                .into_par_iter()
+                .for_each(|(p, x, r)| *p = x + r * dt);
+        }
+    }
+
+    fn evolved(&self) -> Vec<ColumnSpec> {
+        self.0.iter().map(|c| c.spec).filter(|s| s.rate.is_some()).collect()
     }
 
     /// The same fields, with no particle.

@@ -64,6 +64,9 @@ particle_arrays! {
         search_radius: f64,
         /// Neighbours inside the support H_i, the particle itself included.
         neighbour_count: u32,
+        ;
+        /// The modules' evolved fields, predicted like `u` and `rho`.
+        modules columns
     }
 }
 
@@ -111,6 +114,7 @@ mod tests {
             initial: 0.0,
             unit: "Pa",
             snapshot: false,
+            rate: None,
         };
         s.columns.declare(spec, n);
         for (k, v) in s.columns.get_mut("pair").iter_mut().enumerate() {

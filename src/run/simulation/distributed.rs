@@ -62,7 +62,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             }
         }
         // The writer orders the block by id, so the order here is free.
-        let (mut s, mut d) = (self.state.empty_like(), Derived::default());
+        let (mut s, mut d) = (self.state.empty_like(), self.derived.empty_like());
         for &i in &mine {
             s.append_range(&self.state, i..i + 1);
             d.append_range(&self.derived, i..i + 1);
@@ -157,7 +157,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             }
         }
         self.state = state;
-        self.derived = Derived::default();
+        self.derived = self.derived.empty_like();
         self.derived.resize(self.state.len());
         self.offset = self.comm.offset(self.state.len() as u64) as usize;
         extras
@@ -282,7 +282,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
             })
             .collect();
         self.count_sent(&out);
-        let (mut s, mut d) = (self.state.empty_like(), Derived::default());
+        let (mut s, mut d) = (self.state.empty_like(), self.derived.empty_like());
         let mut keys = Vec::new();
         let mut at = 0;
         for (q, words) in self.comm.exchange(out).parts().enumerate() {
@@ -379,16 +379,7 @@ impl<const D: usize, K: Kernel<D>, S: Scheme> Simulation<D, K, S> {
         let t1 = Instant::now();
         self.timings.exchange += (t1 - t).as_secs_f64();
         let evolve = self.scheme.evolves_density();
-        force::pass::<D, K, _>(
-            &self.space,
-            &nb,
-            &mut s,
-            &mut d,
-            self.settings.force_term,
-            evolve,
-            self.settings.geometry.rings(),
-            at..at + n,
-        );
+        force_pass::<D, K>(&self.settings, &self.space, &nb, &mut s, &mut d, evolve, at..at + n);
         drop(nb);
         self.take_own(&s, &d, at);
         self.finish_forces();

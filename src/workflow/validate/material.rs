@@ -1,6 +1,8 @@
-//! `material NAME { eos KIND { ... } }` and `eos preset "NAME" { overrides }`.
+//! `material NAME { eos KIND { ... } strength { ... } }` and
+//! `eos preset "NAME" { overrides }`.
 
 use super::reader::{self, BlockReader};
+use super::strength;
 use crate::config::Material;
 use crate::eos::{Eos, IdealGas, MieGruneisen, Murnaghan, StiffenedGas, Tension, Tillotson};
 use crate::materials;
@@ -40,8 +42,18 @@ fn resolve(name: &str, e: &Entry, diags: &mut Diagnostics) -> Option<Material> {
     let block = reader::block(e, "material gas { eos ideal_gas { gamma 1.4 } }", diags)?;
     let mut r = BlockReader::new(block, format!("material `{name}`"), diags);
     let eos_e = r.require("eos", "ideal_gas { gamma 1.4 }", diags);
+    let strength_e = r.get("strength");
     r.finish(diags);
-    let eos_e = eos_e?;
+    let strength = strength_e.map(|e| strength::resolve(e, name, diags));
+    let material = with_eos(name, eos_e?, diags)?;
+    Some(Material {
+        strength: strength.map_or(Some(None), |s| s.map(Some))?,
+        ..material
+    })
+}
+
+/// The material `name` of the EOS entry `eos_e`, without strength.
+fn with_eos(name: &str, eos_e: &Entry, diags: &mut Diagnostics) -> Option<Material> {
     let kind = match eos_e.value.as_ref().map(|v| &v.kind) {
         Some(ValueKind::Word { word, arg: Some(arg) }) if word == "preset" => {
             return preset(name, &arg.value, arg.span, eos_e.block.as_ref(), diags);
@@ -118,6 +130,7 @@ fn resolve(name: &str, e: &Entry, diags: &mut Diagnostics) -> Option<Material> {
         name: name.to_string(),
         eos: eos?,
         source: None,
+        strength: None,
     })
 }
 
@@ -167,6 +180,7 @@ fn preset(
         name: name.to_string(),
         eos: Eos::Tillotson(eos?),
         source: Some(format!("library preset \"{}\": {}", p.name, p.source)),
+        strength: None,
     })
 }
 

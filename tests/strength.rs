@@ -1,0 +1,201 @@
+//! Material strength (docs/verification.md, "Material strength"): the
+//! elastic–plastic aluminium 6061-T6 of workflows/verification/
+//! elastic_wave_al_1d.ej, run by the binary with both schemes. An elastic
+//! wave must run at the longitudinal sound speed c_L = √(c0² + 4G/(3ρ0)),
+//! and a yielding target must carry an elastic precursor at the Hugoniot
+//! elastic limit, with the deviatoric stress on the yield surface behind
+//! it. Thresholds sit at about 3x the errors measured when they were set.
+
+mod common;
+
+use common::{column, f64s, run, snapshot};
+use ejecta::eos::{EquationOfState, MieGruneisen};
+
+const WORKFLOW: &str = "workflows/verification/elastic_wave_al_1d.ej";
+const SCHEMES: [&str; 2] = ["ssph", "disph"];
+const RHO0: f64 = 2703.0;
+const G: f64 = 27.6e9;
+const Y: f64 = 414e6;
+// About 3x the measured errors (printed by the tests, in docs/verification.md).
+const BOUND_PLATEAU: f64 = 3e-3;
+const BOUND_SPEED: f64 = 3e-3;
+const BOUND_HEL: f64 = 5e-4;
+/// Measured −4.2e-6 (SSPH): the leapfrog's error, which falls with the
+/// step (−2.6e-6 at cfl 0.15, −0.8e-6 at 0.075), against −4.6e-7 without
+/// strength.
+const BOUND_ENERGY: f64 = 1.3e-5;
+
+/// The longitudinal stress σ_x = P − S_xx (compression positive) and the
+/// position of each particle, ordered along x.
+fn stress_profile(dir: &std::path::Path, index: u32) -> (f64, Vec<(f64, f64, f64, f64)>) {
+    let snap = snapshot(dir, index);
+    let x = column(&snap, "Coordinates", 0);
+    let (p, s) = (f64s(&snap, "Pressure"), f64s(&snap, "DeviatoricStress"));
+    let plastic = f64s(&snap, "PlasticStrain");
+    let mut rows: Vec<_> = (0..x.len()).map(|i| (x[i], p[i] - s[i], s[i], plastic[i])).collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    (snap.header.time, rows)
+}
+
+/// Where σ_x falls through `level` at the leading front, interpolated
+/// between the two particles around it.
+fn front(rows: &[(f64, f64, f64, f64)], level: f64) -> f64 {
+    let k = rows.iter().rposition(|r| r.1 > level).expect("a compressed region");
+    let (a, b) = (rows[k], rows[k + 1]);
+    a.0 + (a.1 - level) / (a.1 - b.1) * (b.0 - a.0)
+}
+
+/// Σ m (v²/2 + u) of a snapshot.
+fn total_energy(dir: &std::path::Path, index: u32) -> f64 {
+    let snap = snapshot(dir, index);
+    let (m, u, v) = (
+        f64s(&snap, "Masses"),
+        f64s(&snap, "InternalEnergy"),
+        column(&snap, "Velocities", 0),
+    );
+    (0..m.len()).map(|i| m[i] * (0.5 * v[i] * v[i] + u[i])).sum()
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> (f64, usize) {
+    let (sum, n) = v.fold((0.0, 0), |(s, n), x| (s + x, n + 1));
+    (sum / n as f64, n)
+}
+
+/// The elastic jump of particle velocity `up` into aluminium at rest: its
+/// speed U and stress σ_x from the Rankine–Hugoniot conditions
+/// ρ0 U = ρ (U − u_p), σ_x = ρ0 U u_p, u = u_p²/2, with
+/// σ_x = P(ρ, u) + (4/3) G ln(ρ/ρ0) (Hooke's law in uniaxial strain).
+/// A weak jump runs a little faster than c_L: the EOS stiffens.
+fn elastic_jump(up: f64) -> (f64, f64) {
+    let eos = MieGruneisen::aluminium_6061();
+    let mut speed = eos.c0;
+    for _ in 0..50 {
+        let rho = RHO0 * speed / (speed - up);
+        let sigma = eos.pressure(rho, 0.5 * up * up) + 4.0 / 3.0 * G * (rho / RHO0).ln();
+        // σ/(ρ0 u_p) ≈ c_L²/U: the geometric mean converges.
+        speed = (speed * sigma / (RHO0 * up)).sqrt();
+    }
+    (speed, RHO0 * speed * up)
+}
+
+#[test]
+fn an_elastic_wave_runs_at_the_longitudinal_sound_speed() {
+    let c0 = MieGruneisen::aluminium_6061().c0;
+    let c_l = (c0 * c0 + 4.0 / 3.0 * G / RHO0).sqrt();
+    assert!((c_l - 6408.8).abs() < 0.1, "{c_l}");
+    // The symmetric impact at 20 m/s sends a jump of 10 m/s.
+    let (jump, sigma) = elastic_jump(10.0);
+    println!(
+        "elastic jump {jump:.1} m/s, {:.3} MPa; c_L {c_l:.1} m/s, c0 {c0} m/s",
+        sigma / 1e6
+    );
+    for s in SCHEMES {
+        let (_t, dir) = run(WORKFLOW, &[&format!("simulation.scheme={s}")], &[]);
+        let mut fronts = Vec::new();
+        for k in [1, 4] {
+            let (t, rows) = stress_profile(&dir, k);
+            let (plateau, n) = mean(rows.iter().filter(|r| (0.3e-3..1e-3).contains(&r.0)).map(|r| r.1));
+            assert!(n > 60, "{n} particles in the plateau");
+            let err = plateau / sigma - 1.0;
+            println!(
+                "elastic {s} t = {t:.2e}: plateau {:.3} MPa ({:+.4} %)",
+                plateau / 1e6,
+                100.0 * err
+            );
+            assert!(err.abs() < BOUND_PLATEAU, "{s}: plateau {plateau} vs {sigma}");
+            assert!(rows.iter().all(|r| r.3 == 0.0), "{s}: the elastic wave yielded");
+            fronts.push((t, front(&rows, 0.5 * plateau)));
+        }
+        let speed = (fronts[1].1 - fronts[0].1) / (fronts[1].0 - fronts[0].0);
+        let err = speed / jump - 1.0;
+        println!(
+            "elastic {s}: front speed {speed:.1} m/s ({:+.3} %; c_L {:+.3} %)",
+            100.0 * err,
+            100.0 * (speed / c_l - 1.0)
+        );
+        assert!(err.abs() < BOUND_SPEED, "{s}: front speed {speed} vs {jump}");
+    }
+}
+
+/// The state at the Hugoniot elastic limit. Hooke's law integrated in
+/// uniaxial strain gives S_xx = −(4/3) G ln(ρ/ρ0), which reaches the yield
+/// surface |S_xx| = 2Y/3 at ρ_y = ρ0 exp(Y/(2G)); the EOS gives P there,
+/// with the energy of the jump u = σ (1/ρ0 − 1/ρ_y)/2 (Rankine–Hugoniot).
+/// In the linear limit σ_HEL = (K + 4G/3) Y/(2G).
+fn hugoniot_elastic_limit() -> (f64, f64) {
+    let eos = MieGruneisen::aluminium_6061();
+    let rho_y = RHO0 * (Y / (2.0 * G)).exp();
+    let mut sigma = 0.0;
+    for _ in 0..20 {
+        let u = 0.5 * sigma * (1.0 / RHO0 - 1.0 / rho_y);
+        sigma = eos.pressure(rho_y, u) + 2.0 / 3.0 * Y;
+    }
+    let k = RHO0 * eos.c0 * eos.c0;
+    (sigma, (k + 4.0 / 3.0 * G) * Y / (2.0 * G))
+}
+
+#[test]
+fn a_yielding_target_carries_an_elastic_precursor_at_the_hugoniot_elastic_limit() {
+    let (hel, linear) = hugoniot_elastic_limit();
+    assert!((linear / 832.6e6 - 1.0).abs() < 1e-4, "{linear}");
+    println!("HEL {:.2} MPa (linear elasticity {:.2} MPa)", hel / 1e6, linear / 1e6);
+    for s in SCHEMES {
+        // At 1.5 us, before the release from the flyer's back face reaches
+        // the target, the precursor is 0.5 mm long.
+        let scheme = format!("simulation.scheme={s}");
+        let sets = [scheme.as_str(), "body.flyer.velocity=(200 m/s)", "run.end_time=1.5 us"];
+        let (_t, dir) = run(WORKFLOW, &sets, &[]);
+        let (t, rows) = stress_profile(&dir, 6);
+        let bound = 2.0 / 3.0 * Y;
+        // No stress beyond the yield surface; behind the plastic wave it
+        // stays on it, but for a slight elastic unloading (measured
+        // within 2e-3).
+        let beyond = rows.iter().map(|r| r.2.abs() / bound - 1.0).fold(f64::MIN, f64::max);
+        assert!(beyond < 1e-12, "{s}: |S| beyond the yield surface by {beyond:e}");
+        let (on, n) = mean(
+            rows.iter()
+                .filter(|r| (0.5e-3..4e-3).contains(&r.0))
+                .map(|r| r.2.abs() / bound),
+        );
+        println!("HEL {s}: |S|/(2Y/3) behind the plastic wave {on:.5} over {n} particles");
+        assert!(n > 300 && (on - 1.0).abs() < 4e-3, "{s}: |S|/(2Y/3) = {on}");
+        let yielded = rows.iter().filter(|r| r.3 > 1e-3).count();
+        assert!(yielded > 500, "{s}: {yielded} particles yielded");
+        // The precursor: at yield (|S| within 1e-3 of 2Y/3) but not plastic.
+        let (precursor, n) = mean(
+            rows.iter()
+                .filter(|r| r.0 > 0.0 && r.3 == 0.0 && r.2.abs() > (1.0 - 1e-3) * bound)
+                .map(|r| r.1),
+        );
+        let err = precursor / hel - 1.0;
+        println!(
+            "HEL {s} t = {t:.2e}: precursor {:.2} MPa over {n} particles ({:+.3} %)",
+            precursor / 1e6,
+            100.0 * err
+        );
+        assert!(n >= 8, "{s}: {n} particles in the precursor");
+        // The stress's work is heat: the total energy holds.
+        let (e0, e1) = (total_energy(&dir, 0), total_energy(&dir, 6));
+        println!(
+            "HEL {s}: total energy {e0:.6e} -> {e1:.6e} J/m2 ({:+.2e})",
+            e1 / e0 - 1.0
+        );
+        assert!((e1 / e0 - 1.0).abs() < BOUND_ENERGY, "{s}: energy {e0} -> {e1}");
+        assert!(err.abs() < BOUND_HEL, "{s}: precursor {precursor} vs {hel}");
+    }
+}
+
+/// Snapshots name each material's strength in `/Materials`.
+#[test]
+fn snapshots_record_the_strength_of_each_material() {
+    let (_t, dir) = run(WORKFLOW, &["run.end_time=0.25 us"], &[]);
+    let file = hdf5::File::open(dir.join("snapshot_0000.h5")).expect("snapshot opens");
+    let g = file.group("Materials/0").expect("material 0");
+    let scalar = |n: &str| g.attr(n).and_then(|a| a.read_scalar::<f64>()).expect(n);
+    assert_eq!(scalar("ShearModulus"), G);
+    assert_eq!(scalar("YieldStress"), Y);
+    let model = g
+        .attr("Yield")
+        .and_then(|a| a.read_raw::<hdf5::types::FixedAscii<64>>());
+    assert_eq!(model.expect("Yield")[0].as_str(), "von_mises");
+}
