@@ -199,3 +199,20 @@ fn snapshots_record_the_strength_of_each_material() {
         .and_then(|a| a.read_raw::<hdf5::types::FixedAscii<64>>());
     assert_eq!(model.expect("Yield")[0].as_str(), "von_mises");
 }
+
+/// `ejecta check` names the module, its bytes and the material's strength.
+#[test]
+fn check_shows_the_strength_of_a_scene() {
+    let o = common::ejecta(&["check", WORKFLOW]);
+    let text = common::text(&o);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains("physics     hydrodynamics, elastic-plastic strength"),
+        "{text}"
+    );
+    assert!(text.contains("strength 32 B"), "{text}");
+    assert!(
+        text.contains("strength: G 2.76e10 Pa, von_mises yield stress 4.14e8 Pa"),
+        "{text}"
+    );
+}
