@@ -159,6 +159,24 @@ fn an_elastic_plastic_impact_is_bitwise_on_1_to_4_ranks() {
     );
 }
 
+/// The same in 2D plane strain: the velocity gradient of each rank's
+/// particles is taken over the halo's predicted velocities.
+#[test]
+fn an_elastic_plastic_impact_in_2d_is_bitwise_on_1_to_4_ranks() {
+    ranks_match_serial(
+        "workflows/verification/elastic_wave_al_2d.ej",
+        &[
+            "body.flyer.velocity=(200 m/s, 0 m/s)",
+            "body.flyer.region.min=(-1 mm, 0 mm)",
+            "body.target.region.max=(2 mm, 0.2 mm)",
+            "body.flyer.lattice.spacing=40 um",
+            "body.target.lattice.spacing=40 um",
+            "run.end_time=0.2 us",
+            "output.every=0.1 us",
+        ],
+    );
+}
+
 /// Resumes the checkpoint `file` on `ranks` ranks into `out`.
 fn resume(ranks: usize, file: &Path, out: &Path, ck: &Path) -> Output {
     output(

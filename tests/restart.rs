@@ -213,6 +213,23 @@ fn elastic_plastic_1d(scheme: &str) -> Case {
     )
 }
 
+/// The 2D plane-strain impact: the velocity gradient is not checkpointed
+/// but made again by the first evaluation after a resume.
+fn elastic_plastic_2d(scheme: &str) -> Case {
+    Case::new(
+        "workflows/verification/elastic_wave_al_2d.ej",
+        &[
+            &format!("simulation.scheme={scheme}"),
+            "body.flyer.velocity=(200 m/s, 0 m/s)",
+            "body.flyer.region.min=(-1 mm, 0 mm)",
+            "body.target.region.max=(2 mm, 0.2 mm)",
+            "run.end_time=0.3 us",
+            "output.every=0.1 us",
+            "checkpoint.every_steps=60",
+        ],
+    )
+}
+
 /// Kill -9 twice (early, then a third of the way), resume each time with
 /// another thread count; the snapshots are those of the uninterrupted run.
 fn killed_twice_resumes_bitwise(case: Case) {
@@ -251,6 +268,11 @@ fn kill_9_and_resume_is_bitwise_2d_disph() {
 #[test]
 fn kill_9_and_resume_is_bitwise_with_strength() {
     killed_twice_resumes_bitwise(elastic_plastic_1d("ssph"));
+}
+
+#[test]
+fn kill_9_and_resume_is_bitwise_with_strength_in_2d() {
+    killed_twice_resumes_bitwise(elastic_plastic_2d("disph"));
 }
 
 #[test]

@@ -12,6 +12,8 @@ use common::{column, f64s, run, snapshot};
 use ejecta::eos::{EquationOfState, MieGruneisen};
 
 const WORKFLOW: &str = "workflows/verification/elastic_wave_al_1d.ej";
+const WORKFLOW_2D: &str = "workflows/verification/elastic_wave_al_2d.ej";
+const WORKFLOW_3D: &str = "workflows/verification/elastic_wave_al_3d.ej";
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
 const RHO0: f64 = 2703.0;
 const G: f64 = 27.6e9;
@@ -24,25 +26,70 @@ const BOUND_HEL: f64 = 5e-4;
 /// step (−2.6e-6 at cfl 0.15, −0.8e-6 at 0.075), against −4.6e-7 without
 /// strength.
 const BOUND_ENERGY: f64 = 1.3e-5;
+// 2D plane strain at 20 um spacing: plateau within 0.033 %, front speed
+// −0.157 %, precursor +0.270 %, energy −5.3e-6; 3D at 40 um: 0.112 %,
+// −0.358 %, +0.657 % and −2.8e-6. The precursor's error follows the
+// spacing (+0.014 % at 10 um in 1D): its front is smeared over h.
+const BOUND_PLATEAU_2D: f64 = 1e-3;
+const BOUND_SPEED_2D: f64 = 5e-3;
+const BOUND_HEL_2D: f64 = 8e-3;
+const BOUND_ENERGY_2D: f64 = 1.6e-5;
+const BOUND_PLATEAU_3D: f64 = 3.5e-3;
+const BOUND_SPEED_3D: f64 = 1.1e-2;
+const BOUND_HEL_3D: f64 = 2e-2;
+const BOUND_ENERGY_3D: f64 = 1e-5;
+/// S_yy/S_xx in uniaxial strain: −1/2 within 7.3e-12.
+const BOUND_LATERAL: f64 = 3e-11;
 
-/// The longitudinal stress σ_x = P − S_xx (compression positive) and the
-/// position of each particle, ordered along x.
-fn stress_profile(dir: &std::path::Path, index: u32) -> (f64, Vec<(f64, f64, f64, f64)>) {
+/// One particle of a profile along x.
+#[derive(Clone, Copy)]
+struct Row {
+    x: f64,
+    /// The longitudinal stress σ_x = P − S_xx, compression positive.
+    sigma: f64,
+    /// The von Mises stress √(3 J₂) over the yield stress.
+    yielding: f64,
+    /// S_yy/S_xx: −1/2 in uniaxial strain.
+    lateral: f64,
+    plastic: f64,
+}
+
+/// The particles of snapshot `index` along x. S has 1 (1D), 3 (2D: xx,
+/// yy, xy) or 5 (3D: xx, yy, xy, xz, yz) components, S_zz = −S_xx − S_yy.
+fn stress_profile(dir: &std::path::Path, index: u32) -> (f64, Vec<Row>) {
     let snap = snapshot(dir, index);
     let x = column(&snap, "Coordinates", 0);
     let (p, s) = (f64s(&snap, "Pressure"), f64s(&snap, "DeviatoricStress"));
     let plastic = f64s(&snap, "PlasticStrain");
-    let mut rows: Vec<_> = (0..x.len()).map(|i| (x[i], p[i] - s[i], s[i], plastic[i])).collect();
-    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let w = s.len() / x.len();
+    let row = |i: usize| {
+        let c = &s[i * w..(i + 1) * w];
+        let (xx, yy, shear) = match w {
+            1 => (c[0], -0.5 * c[0], 0.0),
+            3 => (c[0], c[1], c[2] * c[2]),
+            _ => (c[0], c[1], c[2] * c[2] + c[3] * c[3] + c[4] * c[4]),
+        };
+        let zz = -xx - yy;
+        let j2 = 0.5 * (xx * xx + yy * yy + zz * zz) + shear;
+        Row {
+            x: x[i],
+            sigma: p[i] - xx,
+            yielding: (3.0 * j2).sqrt() / Y,
+            lateral: yy / xx,
+            plastic: plastic[i],
+        }
+    };
+    let mut rows: Vec<Row> = (0..x.len()).map(row).collect();
+    rows.sort_by(|a, b| a.x.total_cmp(&b.x));
     (snap.header.time, rows)
 }
 
 /// Where σ_x falls through `level` at the leading front, interpolated
 /// between the two particles around it.
-fn front(rows: &[(f64, f64, f64, f64)], level: f64) -> f64 {
-    let k = rows.iter().rposition(|r| r.1 > level).expect("a compressed region");
+fn front(rows: &[Row], level: f64) -> f64 {
+    let k = rows.iter().rposition(|r| r.sigma > level).expect("a compressed region");
     let (a, b) = (rows[k], rows[k + 1]);
-    a.0 + (a.1 - level) / (a.1 - b.1) * (b.0 - a.0)
+    a.x + (a.sigma - level) / (a.sigma - b.sigma) * (b.x - a.x)
 }
 
 /// Σ m (v²/2 + u) of a snapshot.
@@ -78,8 +125,10 @@ fn elastic_jump(up: f64) -> (f64, f64) {
     (speed, RHO0 * speed * up)
 }
 
-#[test]
-fn an_elastic_wave_runs_at_the_longitudinal_sound_speed() {
+/// The elastic wave of `workflow` with each scheme: its plateau and front
+/// speed against the Rankine–Hugoniot jump; in 2D and 3D also the lateral
+/// stress of uniaxial strain, S_yy = −S_xx/2.
+fn elastic_wave(workflow: &str, schemes: &[&str], bound_plateau: f64, bound_speed: f64) {
     let c0 = MieGruneisen::aluminium_6061().c0;
     let c_l = (c0 * c0 + 4.0 / 3.0 * G / RHO0).sqrt();
     assert!((c_l - 6408.8).abs() < 0.1, "{c_l}");
@@ -89,32 +138,53 @@ fn an_elastic_wave_runs_at_the_longitudinal_sound_speed() {
         "elastic jump {jump:.1} m/s, {:.3} MPa; c_L {c_l:.1} m/s, c0 {c0} m/s",
         sigma / 1e6
     );
-    for s in SCHEMES {
-        let (_t, dir) = run(WORKFLOW, &[&format!("simulation.scheme={s}")], &[]);
+    for s in schemes {
+        let (_t, dir) = run(workflow, &[&format!("simulation.scheme={s}")], &[]);
         let mut fronts = Vec::new();
         for k in [1, 4] {
             let (t, rows) = stress_profile(&dir, k);
-            let (plateau, n) = mean(rows.iter().filter(|r| (0.3e-3..1e-3).contains(&r.0)).map(|r| r.1));
+            let plateau: Vec<Row> = rows.iter().filter(|r| (0.3e-3..1e-3).contains(&r.x)).copied().collect();
+            let (mean_sigma, n) = mean(plateau.iter().map(|r| r.sigma));
             assert!(n > 60, "{n} particles in the plateau");
-            let err = plateau / sigma - 1.0;
+            let err = mean_sigma / sigma - 1.0;
+            let lateral = plateau.iter().map(|r| (r.lateral + 0.5).abs()).fold(0.0, f64::max);
             println!(
-                "elastic {s} t = {t:.2e}: plateau {:.3} MPa ({:+.4} %)",
-                plateau / 1e6,
+                "elastic {workflow} {s} t = {t:.2e}: plateau {:.3} MPa ({:+.4} %), |S_yy/S_xx + 1/2| <= {lateral:.1e}",
+                mean_sigma / 1e6,
                 100.0 * err
             );
-            assert!(err.abs() < BOUND_PLATEAU, "{s}: plateau {plateau} vs {sigma}");
-            assert!(rows.iter().all(|r| r.3 == 0.0), "{s}: the elastic wave yielded");
-            fronts.push((t, front(&rows, 0.5 * plateau)));
+            assert!(err.abs() < bound_plateau, "{s}: plateau {mean_sigma} vs {sigma}");
+            assert!(
+                lateral < BOUND_LATERAL,
+                "{s}: S_yy/S_xx departs from -1/2 by {lateral:e}"
+            );
+            assert!(rows.iter().all(|r| r.plastic == 0.0), "{s}: the elastic wave yielded");
+            fronts.push((t, front(&rows, 0.5 * mean_sigma)));
         }
         let speed = (fronts[1].1 - fronts[0].1) / (fronts[1].0 - fronts[0].0);
         let err = speed / jump - 1.0;
         println!(
-            "elastic {s}: front speed {speed:.1} m/s ({:+.3} %; c_L {:+.3} %)",
+            "elastic {workflow} {s}: front speed {speed:.1} m/s ({:+.3} %; c_L {:+.3} %)",
             100.0 * err,
             100.0 * (speed / c_l - 1.0)
         );
-        assert!(err.abs() < BOUND_SPEED, "{s}: front speed {speed} vs {jump}");
+        assert!(err.abs() < bound_speed, "{s}: front speed {speed} vs {jump}");
     }
+}
+
+#[test]
+fn an_elastic_wave_runs_at_the_longitudinal_sound_speed() {
+    elastic_wave(WORKFLOW, &SCHEMES, BOUND_PLATEAU, BOUND_SPEED);
+}
+
+#[test]
+fn an_elastic_wave_in_plane_strain_is_uniaxial_strain() {
+    elastic_wave(WORKFLOW_2D, &SCHEMES, BOUND_PLATEAU_2D, BOUND_SPEED_2D);
+}
+
+#[test]
+fn an_elastic_wave_in_3d_is_uniaxial_strain() {
+    elastic_wave(WORKFLOW_3D, &SCHEMES, BOUND_PLATEAU_3D, BOUND_SPEED_3D);
 }
 
 /// The state at the Hugoniot elastic limit. Hooke's law integrated in
@@ -134,42 +204,49 @@ fn hugoniot_elastic_limit() -> (f64, f64) {
     (sigma, (k + 4.0 / 3.0 * G) * Y / (2.0 * G))
 }
 
-#[test]
-fn a_yielding_target_carries_an_elastic_precursor_at_the_hugoniot_elastic_limit() {
+/// The impact of `workflow` at 200 m/s with each scheme: no stress beyond
+/// the yield surface, the plastic region on it, and an elastic precursor
+/// at the Hugoniot elastic limit; the total energy holds.
+fn precursor(workflow: &str, schemes: &[&str], bound_hel: f64, bound_energy: f64) {
     let (hel, linear) = hugoniot_elastic_limit();
     assert!((linear / 832.6e6 - 1.0).abs() < 1e-4, "{linear}");
     println!("HEL {:.2} MPa (linear elasticity {:.2} MPa)", hel / 1e6, linear / 1e6);
-    for s in SCHEMES {
+    let velocity = match workflow {
+        WORKFLOW => "(200 m/s)",
+        WORKFLOW_2D => "(200 m/s, 0 m/s)",
+        _ => "(200 m/s, 0 m/s, 0 m/s)",
+    };
+    for s in schemes {
         // At 1.5 us, before the release from the flyer's back face reaches
         // the target, the precursor is 0.5 mm long.
         let scheme = format!("simulation.scheme={s}");
-        let sets = [scheme.as_str(), "body.flyer.velocity=(200 m/s)", "run.end_time=1.5 us"];
-        let (_t, dir) = run(WORKFLOW, &sets, &[]);
+        let flyer = format!("body.flyer.velocity={velocity}");
+        let sets = [scheme.as_str(), flyer.as_str(), "run.end_time=1.5 us"];
+        let (_t, dir) = run(workflow, &sets, &[]);
         let (t, rows) = stress_profile(&dir, 6);
-        let bound = 2.0 / 3.0 * Y;
         // No stress beyond the yield surface; behind the plastic wave it
         // stays on it, but for a slight elastic unloading (measured
         // within 2e-3).
-        let beyond = rows.iter().map(|r| r.2.abs() / bound - 1.0).fold(f64::MIN, f64::max);
+        let beyond = rows.iter().map(|r| r.yielding - 1.0).fold(f64::MIN, f64::max);
         assert!(beyond < 1e-12, "{s}: |S| beyond the yield surface by {beyond:e}");
         let (on, n) = mean(
             rows.iter()
-                .filter(|r| (0.5e-3..4e-3).contains(&r.0))
-                .map(|r| r.2.abs() / bound),
+                .filter(|r| (0.5e-3..4e-3).contains(&r.x))
+                .map(|r| r.yielding),
         );
-        println!("HEL {s}: |S|/(2Y/3) behind the plastic wave {on:.5} over {n} particles");
-        assert!(n > 300 && (on - 1.0).abs() < 4e-3, "{s}: |S|/(2Y/3) = {on}");
-        let yielded = rows.iter().filter(|r| r.3 > 1e-3).count();
+        println!("HEL {workflow} {s}: sqrt(3 J2)/Y behind the plastic wave {on:.5} over {n} particles");
+        assert!(n > 300 && (on - 1.0).abs() < 4e-3, "{s}: sqrt(3 J2)/Y = {on}");
+        let yielded = rows.iter().filter(|r| r.plastic > 1e-3).count();
         assert!(yielded > 500, "{s}: {yielded} particles yielded");
-        // The precursor: at yield (|S| within 1e-3 of 2Y/3) but not plastic.
+        // The precursor: at yield (within 1e-3) but not plastic.
         let (precursor, n) = mean(
             rows.iter()
-                .filter(|r| r.0 > 0.0 && r.3 == 0.0 && r.2.abs() > (1.0 - 1e-3) * bound)
-                .map(|r| r.1),
+                .filter(|r| r.x > 0.0 && r.plastic == 0.0 && r.yielding > 1.0 - 1e-3)
+                .map(|r| r.sigma),
         );
         let err = precursor / hel - 1.0;
         println!(
-            "HEL {s} t = {t:.2e}: precursor {:.2} MPa over {n} particles ({:+.3} %)",
+            "HEL {workflow} {s} t = {t:.2e}: precursor {:.2} MPa over {n} particles ({:+.3} %)",
             precursor / 1e6,
             100.0 * err
         );
@@ -177,12 +254,27 @@ fn a_yielding_target_carries_an_elastic_precursor_at_the_hugoniot_elastic_limit(
         // The stress's work is heat: the total energy holds.
         let (e0, e1) = (total_energy(&dir, 0), total_energy(&dir, 6));
         println!(
-            "HEL {s}: total energy {e0:.6e} -> {e1:.6e} J/m2 ({:+.2e})",
+            "HEL {workflow} {s}: total energy {e0:.6e} -> {e1:.6e} ({:+.2e})",
             e1 / e0 - 1.0
         );
-        assert!((e1 / e0 - 1.0).abs() < BOUND_ENERGY, "{s}: energy {e0} -> {e1}");
-        assert!(err.abs() < BOUND_HEL, "{s}: precursor {precursor} vs {hel}");
+        assert!((e1 / e0 - 1.0).abs() < bound_energy, "{s}: energy {e0} -> {e1}");
+        assert!(err.abs() < bound_hel, "{s}: precursor {precursor} vs {hel}");
     }
+}
+
+#[test]
+fn a_yielding_target_carries_an_elastic_precursor_at_the_hugoniot_elastic_limit() {
+    precursor(WORKFLOW, &SCHEMES, BOUND_HEL, BOUND_ENERGY);
+}
+
+#[test]
+fn a_yielding_target_in_plane_strain_carries_the_same_precursor() {
+    precursor(WORKFLOW_2D, &SCHEMES, BOUND_HEL_2D, BOUND_ENERGY_2D);
+}
+
+#[test]
+fn a_yielding_target_in_3d_carries_the_same_precursor() {
+    precursor(WORKFLOW_3D, &["ssph"], BOUND_HEL_3D, BOUND_ENERGY_3D);
 }
 
 /// Snapshots name each material's strength in `/Materials`.

@@ -40,6 +40,13 @@ pub trait Module<const D: usize>: Send + Sync {
         &[]
     }
 
+    /// The per-particle fields of an evaluation it declares in `Derived`
+    /// only: computed from the state, never evolved or checkpointed. The
+    /// density pass fills `sph::density::VELOCITY_GRADIENT` when declared.
+    fn derived_columns(&self) -> &'static [ColumnSpec] {
+        &[]
+    }
+
     /// Once, when the initial state is set up and before the first step.
     fn begin(&self, _s: &mut State<D>, _d: &Derived<D>) {}
 
@@ -67,6 +74,11 @@ pub trait ForceTerm: Copy + Send + Sync {
     /// The per-particle fields the term reads, gathered once per pass.
     type Fields<'a>: Sync;
 
+    /// Whether the term adds accelerations off the line of centres
+    /// (`PairSums::acc`); the pass adds them only if so, so that a
+    /// central term's accelerations keep their bits.
+    const NON_CENTRAL: bool = false;
+
     /// Gathers the fields from the state of the pass. `rings` is true in
     /// axisymmetric runs. The outputs of the pass (`acc`, `du`,
     /// `v_signal`) are not readable here.
@@ -74,14 +86,17 @@ pub trait ForceTerm: Copy + Send + Sync {
 
     /// The pair's term: returns the factor f of its acceleration on i,
     /// −f (x_i − x_j), and adds its heating of i and its signal velocity
-    /// to `sums`.
-    fn pair(&self, f: &Self::Fields<'_>, pair: &Pair, sums: &mut PairSums) -> f64;
+    /// (and, if `NON_CENTRAL`, the rest of its acceleration) to `sums`.
+    fn pair<const D: usize>(&self, f: &Self::Fields<'_>, pair: &Pair<D>, sums: &mut PairSums<D>) -> f64;
 }
 
 /// One neighbour pair of the force pass.
-pub struct Pair {
+pub struct Pair<const D: usize> {
     pub i: usize,
     pub j: usize,
+    /// r_ij = x_i − x_j and v_ij = v_i − v_j.
+    pub dx: [f64; D],
+    pub dv: [f64; D],
     /// v_ij · r_ij.
     pub vdotr: f64,
     /// |r_ij|.
@@ -91,12 +106,41 @@ pub struct Pair {
     pub gj: f64,
 }
 
+impl<const D: usize> Pair<D> {
+    #[inline(always)]
+    pub fn new((i, j): (usize, usize), dx: [f64; D], dv: [f64; D], vdotr: f64, r: f64, (gi, gj): (f64, f64)) -> Self {
+        Pair {
+            i,
+            j,
+            dx,
+            dv,
+            vdotr,
+            r,
+            gi,
+            gj,
+        }
+    }
+}
+
 /// What the pair terms of particle i add up to over its neighbours.
-pub struct PairSums {
+pub struct PairSums<const D: usize> {
     /// du_i/dt.
     pub du: f64,
     /// The largest signal velocity of i's pairs, from 2 c_i up.
     pub v_signal: f64,
+    /// The accelerations off the line of centres (`ForceTerm::NON_CENTRAL`).
+    pub acc: [f64; D],
+}
+
+impl<const D: usize> PairSums<D> {
+    /// Nothing summed yet for a particle of sound speed `c`.
+    pub fn new(c: f64) -> Self {
+        PairSums {
+            du: 0.0,
+            v_signal: 2.0 * c,
+            acc: [0.0; D],
+        }
+    }
 }
 
 /// What `Module::after_step` sees of the step besides the particles.
@@ -173,17 +217,25 @@ pub fn columns<const D: usize>(modules: &Modules<D>) -> Vec<ColumnSpec> {
 /// evolved ones.
 pub fn declare<const D: usize>(modules: &Modules<D>, s: &mut State<D>, d: &mut Derived<D>) {
     let n = s.len();
+    let nd = d.pressure.len();
     for spec in columns(modules) {
         s.columns.declare(spec, n);
         if let Some(twin) = spec.predicted() {
-            d.columns.declare(twin, d.pressure.len());
+            d.columns.declare(twin, nd);
         }
+    }
+    for spec in modules.iter().flat_map(|m| m.derived_columns()) {
+        d.columns.declare(*spec, nd);
     }
 }
 
 /// Bytes per particle of the fields `m` owns.
 pub fn field_bytes<const D: usize>(m: &dyn Module<D>) -> usize {
-    let declared = m.columns().iter().map(ColumnSpec::held_bytes);
+    let declared = m
+        .columns()
+        .iter()
+        .chain(m.derived_columns())
+        .map(ColumnSpec::held_bytes);
     m.fields()
         .iter()
         .filter_map(|f| field_size::<D>(f))
@@ -212,7 +264,12 @@ pub fn plan(c: &Config) -> Vec<(&'static str, usize)> {
 fn plan_in<const D: usize>(c: &Config) -> Vec<(&'static str, usize)> {
     let modules = modules::<D>(c);
     let owned: Vec<_> = modules.iter().map(|m| (m.name(), field_bytes(m.as_ref()))).collect();
-    let declared: usize = columns(&modules).iter().map(ColumnSpec::held_bytes).sum();
+    let derived = modules.iter().flat_map(|m| m.derived_columns());
+    let declared: usize = columns(&modules)
+        .iter()
+        .chain(derived)
+        .map(ColumnSpec::held_bytes)
+        .sum();
     // The particle arrays and the fields the modules declare.
     let all = State::<D>::particle_bytes() + Derived::<D>::particle_bytes() + declared;
     let hydro = all - owned.iter().map(|(_, b)| b).sum::<usize>();
@@ -232,7 +289,9 @@ pub fn held<const D: usize>(modules: &Modules<D>, s: &State<D>, d: &Derived<D>, 
                 .columns()
                 .iter()
                 .map(|c| s.held_bytes(c.name).map(|b| b + d.held_bytes(c.name).unwrap_or(0)));
-            (m.name(), fields.chain(declared).map(|b| b.unwrap_or(0)).sum::<usize>())
+            let derived = m.derived_columns().iter().map(|c| d.held_bytes(c.name));
+            let all = fields.chain(declared).chain(derived);
+            (m.name(), all.map(|b| b.unwrap_or(0)).sum::<usize>())
         })
         .collect();
     let hydro = s.total_held_bytes() + d.total_held_bytes() - owned.iter().map(|(_, b)| b).sum::<usize>();
@@ -294,6 +353,20 @@ mod tests {
         let plan1 = super::plan(&solid);
         assert_eq!(plan1[1], ("strength", 32));
         assert_eq!(plan1[0].1, 188 + 32 - 8);
+        // In 2D, 3 components of S (twice), their rates, the plastic strain
+        // and the 2 × 2 velocity gradient; in 3D 5 components and 3 × 3.
+        for (workflow, bytes) in [
+            (
+                include_str!("../../workflows/verification/elastic_wave_al_2d.ej"),
+                8 * (6 + 3 + 1 + 4),
+            ),
+            (
+                include_str!("../../workflows/verification/elastic_wave_al_3d.ej"),
+                8 * (10 + 5 + 1 + 9),
+            ),
+        ] {
+            assert_eq!(super::plan(&config("elastic.ej", workflow))[1], ("strength", bytes));
+        }
         for m in modules::<3>(&tube) {
             for f in m.fields() {
                 assert!(field_size::<3>(f).is_some(), "{}: no particle field `{f}`", m.name());

@@ -1,13 +1,16 @@
 //! Material strength: elastic–perfectly-plastic solids (Wilkins 1964) in
-//! the SPH form of Libersky & Petschek (1991), in one dimension (uniaxial
-//! strain). The stress is σ = −P + S with the deviatoric stress
-//! S = diag(S_xx, −S_xx/2, −S_xx/2), evolved by Hooke's law,
-//!   dS_xx/dt = 2G (ε̇_xx − ε̇_kk/3) = (4/3) G ∂v_x/∂x,
-//! and returned radially to the von Mises surface √(3 J₂) = (3/2)|S_xx| ≤ Y
-//! after each step and on the predicted state before the force pass. Its
-//! pair term adds the deviatoric part of
-//!   dv_i/dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j²) ∇_i W̄_ij,
-//!   du_i/dt = −(σ_i/ρ_i²) Σ_j m_j v_ij · ∇_i W̄_ij
+//! the SPH form of Libersky & Petschek (1991) and Gray, Monaghan & Swift
+//! (2001). The stress is σ = −P I + S, with the deviatoric stress S evolved
+//! by Hooke's law with the Jaumann rate,
+//!   dS/dt = 2G (ε̇ − tr(ε̇) I/3) + Ω S − S Ω,
+//! ε̇ and Ω the symmetric and antisymmetric parts of the velocity gradient
+//! (`sph::density::VELOCITY_GRADIENT`), and returned radially to the von
+//! Mises surface √(3 J₂) ≤ Y after each step and on the predicted state
+//! before the force pass. In 1D (uniaxial strain) S = diag(S_xx, −S_xx/2,
+//! −S_xx/2) and dS_xx/dt = (4/3) G ∂v_x/∂x; in 2D, plane strain (ε̇_zz = 0).
+//! Its pair term adds the deviatoric part of
+//!   dv_i/dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j²) · ∇_i W̄_ij,
+//!   du_i/dt = −Σ_j m_j (σ_i/ρ_i²) : (v_ij ⊗ ∇_i W̄_ij)
 //! to the scheme's pressure terms, with W̄ the mean of the kernels at h_i
 //! and h_j, so the work of the stress on the flow is the heating exactly.
 //! Elastic waves run at c_L² = c² + 4G/(3ρ), which the module sets as the
@@ -17,30 +20,46 @@ use super::viscosity::{Viscosity, ViscousFields};
 use super::{ForceTerm, Module, Pair, PairSums, StepEnd};
 use crate::config::Material;
 use crate::sph::arrays::ColumnSpec;
+use crate::sph::density::VELOCITY_GRADIENT;
 use crate::sph::particles::{Derived, State};
 use rayon::prelude::*;
 
-/// S_xx (Pa): evolved, and predicted by the integrator.
-const STRESS: ColumnSpec = ColumnSpec {
-    name: "deviatoric_stress",
-    dataset: "DeviatoricStress",
-    width: 1,
-    initial: 0.0,
-    unit: "Pa",
-    snapshot: true,
-    rate: Some(RATE.name),
-};
+/// The components of S a particle holds in D dimensions
+/// (`tensor::unpack`): S_xx in 1D; S_xx, S_yy, S_xy in 2D; S_xx, S_yy,
+/// S_xy, S_xz, S_yz in 3D. S_zz = −S_xx − S_yy keeps S traceless.
+const fn components(dimensions: usize) -> usize {
+    match dimensions {
+        1 => 1,
+        2 => 3,
+        _ => 5,
+    }
+}
 
-/// dS_xx/dt (Pa/s) from the last force evaluation.
-const RATE: ColumnSpec = ColumnSpec {
-    name: "deviatoric_stress_rate",
-    dataset: "DeviatoricStressRate",
-    width: 1,
-    initial: 0.0,
-    unit: "Pa/s",
-    snapshot: false,
-    rate: None,
-};
+/// S (Pa): evolved, and predicted by the integrator.
+const fn stress(dimensions: usize) -> ColumnSpec {
+    ColumnSpec {
+        name: "deviatoric_stress",
+        dataset: "DeviatoricStress",
+        width: components(dimensions),
+        initial: 0.0,
+        unit: "Pa",
+        snapshot: true,
+        rate: Some(rate(dimensions).name),
+    }
+}
+
+/// dS/dt (Pa/s) from the last force evaluation.
+const fn rate(dimensions: usize) -> ColumnSpec {
+    ColumnSpec {
+        name: "deviatoric_stress_rate",
+        dataset: "DeviatoricStressRate",
+        width: components(dimensions),
+        initial: 0.0,
+        unit: "Pa/s",
+        snapshot: false,
+        rate: None,
+    }
+}
 
 /// The equivalent plastic strain accumulated since the start.
 const PLASTIC: ColumnSpec = ColumnSpec {
@@ -53,10 +72,34 @@ const PLASTIC: ColumnSpec = ColumnSpec {
     rate: None,
 };
 
-/// Shear modulus G and the bound 2Y/3 on |S_xx| of one material.
+/// ∂v_a/∂x_b of the evaluation, which 1D takes from ∇·v.
+const fn gradient(dimensions: usize) -> ColumnSpec {
+    ColumnSpec {
+        name: VELOCITY_GRADIENT,
+        dataset: "VelocityGradient",
+        width: dimensions * dimensions,
+        initial: 0.0,
+        unit: "1/s",
+        snapshot: false,
+        rate: None,
+    }
+}
+
+const STRESS: ColumnSpec = stress(1);
+const RATE: ColumnSpec = rate(1);
+const COLUMNS: [&[ColumnSpec]; 3] = [
+    &[stress(1), rate(1), PLASTIC],
+    &[stress(2), rate(2), PLASTIC],
+    &[stress(3), rate(3), PLASTIC],
+];
+const DERIVED: [&[ColumnSpec]; 3] = [&[], &[gradient(2)], &[gradient(3)]];
+
+/// Shear modulus G, yield stress Y and the bound 2Y/3 on |S_xx| in 1D of
+/// one material.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Elastic {
     shear_modulus: f64,
+    yield_stress: f64,
     bound: f64,
 }
 
@@ -73,6 +116,7 @@ impl Strength {
         let elastic = |m: &Material| {
             m.strength.as_ref().map_or(Elastic::default(), |s| Elastic {
                 shear_modulus: s.shear_modulus,
+                yield_stress: s.yield_model.stress(),
                 bound: 2.0 / 3.0 * s.yield_model.stress(),
             })
         };
@@ -86,15 +130,26 @@ impl Strength {
         self.materials[material as usize]
     }
 
-    /// `stress` returned to the yield surface of `material`; the excess
-    /// |S| − 2Y/3 it had beyond it.
+    /// The S of a particle of `material` returned to its yield surface;
+    /// the amount √(3 J₂) − Y it had beyond it.
     #[inline]
-    fn returned(&self, material: u32, stress: &mut f64) -> f64 {
-        let bound = self.of(material).bound;
-        let excess = stress.abs() - bound;
-        if excess > 0.0 {
-            *stress = bound.copysign(*stress);
-            return excess;
+    fn returned<const D: usize>(&self, material: u32, stress: &mut [f64]) -> f64 {
+        if D == 1 {
+            // |S_xx| ≤ 2Y/3, without the roots of the general case.
+            let (bound, x) = (self.of(material).bound, &mut stress[0]);
+            let excess = x.abs() - bound;
+            if excess > 0.0 {
+                *x = bound.copysign(*x);
+                return 1.5 * excess;
+            }
+            return 0.0;
+        }
+        let y = self.of(material).yield_stress;
+        let equivalent = (3.0 * tensor::j2(&tensor::unpack::<D>(stress))).sqrt();
+        if equivalent > y {
+            let k = y / equivalent;
+            stress.iter_mut().for_each(|x| *x *= k);
+            return equivalent - y;
         }
         0.0
     }
@@ -106,16 +161,22 @@ impl<const D: usize> Module<D> for Strength {
     }
 
     fn columns(&self) -> &'static [ColumnSpec] {
-        &[STRESS, RATE, PLASTIC]
+        COLUMNS[D - 1]
+    }
+
+    fn derived_columns(&self) -> &'static [ColumnSpec] {
+        DERIVED[D - 1]
     }
 
     /// The predicted stress on the yield surface, and the longitudinal
     /// sound speed.
     fn after_density(&self, s: &State<D>, d: &mut Derived<D>) {
         let stress = d.columns.get_mut(STRESS.name);
-        (stress, &s.material[..]).into_par_iter().for_each(|(x, &m)| {
-            self.returned(m, x);
-        });
+        (stress.par_chunks_mut(components(D)), &s.material[..])
+            .into_par_iter()
+            .for_each(|(x, &m)| {
+                self.returned::<D>(m, x);
+            });
         (&mut d.sound_speed, &d.rho, &s.material)
             .into_par_iter()
             .for_each(|(c, rho, &m)| {
@@ -124,23 +185,42 @@ impl<const D: usize> Module<D> for Strength {
             });
     }
 
-    /// Hooke's law: dS_xx/dt = (4/3) G ∇·v.
+    /// Hooke's law with the Jaumann rate, at the predicted stress.
     fn after_forces(&self, s: &mut State<D>, d: &Derived<D>) {
         let material = &s.material;
-        (s.columns.get_mut(RATE.name), &d.div_v[..], &material[..])
+        let rates = s.columns.get_mut(RATE.name);
+        if D == 1 {
+            // dS_xx/dt = (4/3) G ∇·v.
+            (rates, &d.div_v[..], &material[..])
+                .into_par_iter()
+                .for_each(|(r, div, &m)| *r = 4.0 / 3.0 * self.of(m).shear_modulus * div);
+            return;
+        }
+        let (w, gradient, stress) = (
+            components(D),
+            d.columns.get(VELOCITY_GRADIENT),
+            d.columns.get(STRESS.name),
+        );
+        (
+            rates.par_chunks_mut(w),
+            gradient.par_chunks(D * D),
+            stress.par_chunks(w),
+            &material[..],
+        )
             .into_par_iter()
-            .for_each(|(r, div, &m)| *r = 4.0 / 3.0 * self.of(m).shear_modulus * div);
+            .for_each(|(r, l, x, &m)| tensor::jaumann::<D>(self.of(m).shear_modulus, l, x, r));
     }
 
-    /// The radial return, and the plastic strain (|S| − 2Y/3)/(2G) it took.
+    /// The radial return, and the equivalent plastic strain
+    /// (√(3 J₂) − Y)/(3G) it took.
     fn after_step(&self, s: &mut State<D>, _d: &Derived<D>, _step: &mut StepEnd) {
         let (stress, plastic) = s.columns.two_mut(STRESS.name, PLASTIC.name);
-        (stress, plastic, &s.material[..])
+        (stress.par_chunks_mut(components(D)), plastic, &s.material[..])
             .into_par_iter()
             .for_each(|(x, p, &m)| {
-                let excess = self.returned(m, x);
+                let excess = self.returned::<D>(m, x);
                 if excess > 0.0 {
-                    *p += excess / (2.0 * self.of(m).shear_modulus);
+                    *p += excess / (3.0 * self.of(m).shear_modulus);
                 }
             });
     }
@@ -158,12 +238,13 @@ pub struct SolidFields<'a> {
     viscous: ViscousFields<'a>,
     mass: &'a [f64],
     rho: &'a [f64],
-    /// The predicted S_xx.
+    /// The predicted S, `components(D)` per particle.
     stress: &'a [f64],
 }
 
 impl ForceTerm for Solid {
     type Fields<'a> = SolidFields<'a>;
+    const NON_CENTRAL: bool = true;
 
     fn fields<'a, const D: usize>(&self, s: &'a State<D>, d: &'a Derived<D>, rings: bool) -> SolidFields<'a> {
         SolidFields {
@@ -175,13 +256,141 @@ impl ForceTerm for Solid {
     }
 
     #[inline(always)]
-    fn pair(&self, f: &SolidFields, p: &Pair, sums: &mut PairSums) -> f64 {
+    fn pair<const D: usize>(&self, f: &SolidFields, p: &Pair<D>, sums: &mut PairSums<D>) -> f64 {
         let viscous = self.viscosity.pair(&f.viscous, p, sums);
         let (i, j) = (p.i, p.j);
-        let si = f.stress[i] / (f.rho[i] * f.rho[i]);
-        let sj = f.stress[j] / (f.rho[j] * f.rho[j]);
         let g = 0.5 * (p.gi + p.gj);
-        sums.du -= si * f.mass[j] * p.vdotr * g;
-        viscous - f.mass[j] * (si + sj) * g
+        if D == 1 {
+            // Along the line of centres: the viscosity's factor and S_xx's.
+            let si = f.stress[i] / (f.rho[i] * f.rho[i]);
+            let sj = f.stress[j] / (f.rho[j] * f.rho[j]);
+            sums.du -= si * f.mass[j] * p.vdotr * g;
+            return viscous - f.mass[j] * (si + sj) * g;
+        }
+        let w = components(D);
+        let si = tensor::unpack::<D>(&f.stress[i * w..(i + 1) * w]);
+        let sj = tensor::unpack::<D>(&f.stress[j * w..(j + 1) * w]);
+        let (ri, rj) = (1.0 / (f.rho[i] * f.rho[i]), 1.0 / (f.rho[j] * f.rho[j]));
+        let mg = f.mass[j] * g;
+        let mut work = 0.0;
+        for a in 0..D {
+            let (mut force, mut strain) = (0.0, 0.0);
+            for b in 0..D {
+                force += (si[a][b] * ri + sj[a][b] * rj) * p.dx[b];
+                strain += si[a][b] * p.dx[b];
+            }
+            sums.acc[a] += mg * force;
+            work += strain * p.dv[a];
+        }
+        sums.du -= mg * ri * work;
+        viscous
+    }
+}
+
+/// The deviator in its full 3 × 3 form, and its rate.
+mod tensor {
+    pub type Matrix = [[f64; 3]; 3];
+
+    /// The full S of the components a particle holds in D dimensions.
+    #[inline(always)]
+    pub fn unpack<const D: usize>(p: &[f64]) -> Matrix {
+        match D {
+            1 => [[p[0], 0.0, 0.0], [0.0, -0.5 * p[0], 0.0], [0.0, 0.0, -0.5 * p[0]]],
+            2 => [[p[0], p[2], 0.0], [p[2], p[1], 0.0], [0.0, 0.0, -(p[0] + p[1])]],
+            _ => [[p[0], p[2], p[3]], [p[2], p[1], p[4]], [p[3], p[4], -(p[0] + p[1])]],
+        }
+    }
+
+    /// The components a particle holds of the deviator `m`.
+    #[inline(always)]
+    pub fn pack<const D: usize>(m: &Matrix, p: &mut [f64]) {
+        p[0] = m[0][0];
+        if D >= 2 {
+            p[1] = m[1][1];
+            p[2] = m[0][1];
+        }
+        if D == 3 {
+            p[3] = m[0][2];
+            p[4] = m[1][2];
+        }
+    }
+
+    /// The second invariant J₂ = S:S/2.
+    #[inline(always)]
+    pub fn j2(m: &Matrix) -> f64 {
+        0.5 * m.iter().flatten().map(|x| x * x).sum::<f64>()
+    }
+
+    /// dS/dt = 2G (ε̇ − tr(ε̇) I/3) + Ω S − S Ω into `out`, for the velocity
+    /// gradient `l` (∂v_a/∂x_b, row-major D × D) and the stress `s`; the
+    /// out-of-plane rows of ε̇ and Ω are 0 (plane strain in 2D).
+    pub fn jaumann<const D: usize>(shear_modulus: f64, l: &[f64], s: &[f64], out: &mut [f64]) {
+        let (mut strain, mut spin) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+        for a in 0..D {
+            for b in 0..D {
+                strain[a][b] = 0.5 * (l[a * D + b] + l[b * D + a]);
+                spin[a][b] = 0.5 * (l[a * D + b] - l[b * D + a]);
+            }
+        }
+        let third = (strain[0][0] + strain[1][1] + strain[2][2]) / 3.0;
+        let s = unpack::<D>(s);
+        let mut rate = [[0.0; 3]; 3];
+        for a in 0..3 {
+            for b in 0..3 {
+                let rotation: f64 = (0..3).map(|c| spin[a][c] * s[c][b] - s[a][c] * spin[c][b]).sum();
+                let deviatoric = strain[a][b] - if a == b { third } else { 0.0 };
+                rate[a][b] = 2.0 * shear_modulus * deviatoric + rotation;
+            }
+        }
+        pack::<D>(&rate, out);
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        /// A stressed body spun rigidly: its stress turns with it and keeps
+        /// its invariants (Jaumann), where without the rotation terms it
+        /// would stay fixed in space.
+        #[test]
+        fn a_rigid_rotation_turns_the_stress_and_keeps_j2() {
+            let omega = 1.0;
+            // v = ω ẑ × x: ∂v_x/∂y = −ω, ∂v_y/∂x = ω.
+            let l = [0.0, -omega, omega, 0.0];
+            let mut s = [3.0, -1.0, 0.5];
+            let j0 = j2(&unpack::<2>(&s));
+            let steps = 20_000;
+            let dt = std::f64::consts::FRAC_PI_2 / omega / steps as f64;
+            let mut k = [0.0; 3];
+            for _ in 0..steps {
+                // Midpoint steps.
+                jaumann::<2>(1e10, &l, &s, &mut k);
+                let half: Vec<f64> = s.iter().zip(&k).map(|(x, r)| x + 0.5 * dt * r).collect();
+                jaumann::<2>(1e10, &l, &half, &mut k);
+                s.iter_mut().zip(&k).for_each(|(x, r)| *x += dt * r);
+            }
+            // A quarter turn swaps S_xx and S_yy and flips S_xy, to the
+            // midpoint rule's 2.6e-8.
+            let expected = [-1.0, 3.0, -0.5];
+            for (x, e) in s.iter().zip(expected) {
+                assert!((x - e).abs() < 5e-8, "{s:?} against {expected:?}");
+            }
+            let drift = j2(&unpack::<2>(&s)) / j0 - 1.0;
+            // The midpoint rule keeps J₂ to 1.8e-12.
+            assert!(drift.abs() < 5e-12, "J2 drifted by {drift:e}");
+        }
+
+        /// Uniaxial strain rate ε̇ along x in 3D: the deviator of Hooke's law,
+        /// (4/3, −2/3, −2/3) G ε̇, as the 1D form has it.
+        #[test]
+        fn uniaxial_strain_gives_the_one_dimensional_rate() {
+            let mut l = [0.0; 9];
+            l[0] = 2.0;
+            let mut out = [0.0; 5];
+            jaumann::<3>(3.0, &l, &[0.0; 5], &mut out);
+            let full = unpack::<3>(&out);
+            assert!((full[0][0] - 8.0).abs() < 1e-14 && (full[1][1] + 4.0).abs() < 1e-14);
+            assert!((full[2][2] + 4.0).abs() < 1e-14 && out[2..].iter().all(|&x| x == 0.0));
+        }
     }
 }

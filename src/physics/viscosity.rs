@@ -96,7 +96,7 @@ impl ForceTerm for Viscosity {
     /// m_j Π_ij ∇̄W/r for an approaching pair, 0 for a receding one; the
     /// heating of an approaching pair is half its work, Π_ij v_ij·∇̄W.
     #[inline(always)]
-    fn pair(&self, f: &ViscousFields, p: &Pair, sums: &mut PairSums) -> f64 {
+    fn pair<const D: usize>(&self, f: &ViscousFields, p: &Pair<D>, sums: &mut PairSums<D>) -> f64 {
         let (c, i, j) = (f.sound_speed, p.i, p.j);
         if p.vdotr < 0.0 {
             let wij = p.vdotr / p.r;

@@ -189,6 +189,11 @@ impl Columns {
         self.0.iter().find(|c| c.spec.name == name)
     }
 
+    /// Whether the field `name` is declared.
+    pub fn has(&self, name: &str) -> bool {
+        self.find(name).is_some()
+    }
+
     /// The values of the field `name`, `width` per particle. A module
     /// reads only the fields it declared, which `declare` put here.
     pub fn get(&self, name: &str) -> &[f64] {

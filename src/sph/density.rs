@@ -140,10 +140,62 @@ pub fn pass<const D: usize, K: Kernel<D>>(
         return Err(failure.clone());
     }
     if problems.is_empty() {
+        if d.columns.has(VELOCITY_GRADIENT) {
+            velocity_gradient::<D, K>(space, nb, s, d, active);
+        }
         Ok(Ok(()))
     } else {
         Ok(Err(Overflow(problems.into_iter().map(|(_, f)| f.index).collect())))
     }
+}
+
+/// The field of `Derived` the pass fills with the velocity gradient
+/// ∂v_a/∂x_b (row-major, D × D per particle) when a module declares it.
+pub const VELOCITY_GRADIENT: &str = "velocity_gradient";
+
+/// The velocity gradient of the particles in `active`, in the standard SPH
+/// estimate (Libersky & Petschek 1991)
+///   ∂v_a/∂x_b |_i = −(1/ρ̄_i) Σ_j m_j (v_i − v_j)_a ∂W_ij(h_i)/∂x_i,b,
+/// exact for a linear field on a lattice, with ρ̄ the summed mass density.
+fn velocity_gradient<const D: usize, K: Kernel<D>>(
+    space: &Space<D>,
+    nb: &Neighbours,
+    s: &State<D>,
+    d: &mut Derived<D>,
+    active: std::ops::Range<usize>,
+) {
+    let (pos, mass, h) = (&s.pos, &s.mass, &s.h);
+    let (vel, rho) = (&d.vel, &d.rho_sum);
+    let out = d.columns.get_mut(VELOCITY_GRADIENT);
+    out.par_chunks_mut(D * D).enumerate().for_each(|(i, l)| {
+        if !active.contains(&i) {
+            return;
+        }
+        let f = K::factors(h[i]);
+        let mut sum = [[0.0; D]; D];
+        for &e in nb.of(i) {
+            let (j, image) = entry(e);
+            let dx = space.separation(&pos[i], &space.image(&pos[j], image));
+            let r = dot(&dx, &dx).sqrt();
+            if r >= f.support || r == 0.0 {
+                continue;
+            }
+            let g = mass[j] * K::dw_dr_with(r, &f) / r;
+            let vj = Space::<D>::image_vector(&vel[j], image);
+            for a in 0..D {
+                let dv = g * (vel[i][a] - vj[a]);
+                for b in 0..D {
+                    sum[a][b] += dv * dx[b];
+                }
+            }
+        }
+        let norm = -1.0 / rho[i];
+        for a in 0..D {
+            for b in 0..D {
+                l[a * D + b] = norm * sum[a][b];
+            }
+        }
+    });
 }
 
 /// One particle's neighbours within its search radius, with their

@@ -97,10 +97,7 @@ fn pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
     let support_i = fi.support;
     let mut acc = [0.0; D];
     let mut du_pressure = 0.0;
-    let mut sums = PairSums {
-        du: 0.0,
-        v_signal: 2.0 * c[i],
-    };
+    let mut sums = PairSums::new(c[i]);
     for &e in nbrs {
         let (j, image) = entry(e);
         let dx = space.separation(&pos[i], &space.image(&pos[j], image));
@@ -126,10 +123,15 @@ fn pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
         let aj = g[j] * (w[i] - corr[j] * mass[i]);
         let pair = w[i] * ai * gi + w[j] * aj * gj;
         du_pressure += ai * gi * vdotr;
-        let extra = term.pair(fields, &Pair { i, j, vdotr, r, gi, gj }, &mut sums);
+        let extra = term.pair(fields, &Pair::new((i, j), dx, dv, vdotr, r, (gi, gj)), &mut sums);
         let scale = pair / mass[i] + extra;
         for a in 0..D {
             acc[a] -= scale * dx[a];
+        }
+    }
+    if T::NON_CENTRAL {
+        for a in 0..D {
+            acc[a] += sums.acc[a];
         }
     }
     let du = w[i] / mass[i] * du_pressure + sums.du;
@@ -165,10 +167,7 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
     let mut acc_extra = [0.0; D];
     force[0] = -self_r;
     let mut dw_dt = w[i] * (s0.dri + s0.drj) * vel[i][0];
-    let mut sums = PairSums {
-        du: 0.0,
-        v_signal: 2.0 * c[i],
-    };
+    let mut sums = PairSums::new(c[i]);
     for &e in nbrs {
         let (j, image) = entry(e);
         let dx = space.separation(&pos[i], &space.image(&pos[j], image));
@@ -189,7 +188,7 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
         // Grad-h terms, along the planar separation.
         let ch = own * corr[i] * gi + w[j] * g[j] * corr[j] * gj;
         dw_dt -= corr[i] * gi * vdotr;
-        let extra = term.pair(fields, &Pair { i, j, vdotr, r, gi, gj }, &mut sums);
+        let extra = term.pair(fields, &Pair::new((i, j), dx, dv, vdotr, r, (gi, gj)), &mut sums);
         for a in 0..D {
             force[a] += ch * dx[a];
             acc_extra[a] -= extra * dx[a];
@@ -203,6 +202,11 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
             force[0] -= a * si.dri + b * sj.dri;
             force[1] -= a * si.dzi + b * sj.dzi;
             dw_dt += w[j] * (si.dri * vel[i][0] + si.drj * vel[j][0] + si.dzi * dv[1]);
+        }
+    }
+    if T::NON_CENTRAL {
+        for a in 0..D {
+            acc_extra[a] += sums.acc[a];
         }
     }
     let acc = std::array::from_fn(|a| force[a] / mass[i] + acc_extra[a]);

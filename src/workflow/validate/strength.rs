@@ -1,8 +1,8 @@
 //! `strength { shear_modulus G  yield von_mises { stress Y } }` inside a
-//! material block, and the check that the scene's dimension supports it.
+//! material block, and the check that the scene's geometry supports it.
 
 use super::reader::{self, BlockReader};
-use crate::config::{Strength, Yield};
+use crate::config::{Geometry, Strength, Yield};
 use crate::workflow::ast::{Block, Entry};
 use crate::workflow::diagnostics::{Diagnostic, Diagnostics};
 use crate::workflow::units::Dim;
@@ -39,10 +39,10 @@ fn yield_model(e: &Entry, material: &str, diags: &mut Diagnostics) -> Option<Yie
     Some(Yield::VonMises { stress: stress? })
 }
 
-/// Reports each material given strength in a scene of other than one
-/// dimension: the deviatoric stress is evolved along one axis only.
-pub fn check_dimensions(materials: &[(String, &Entry)], dimensions: usize, diags: &mut Diagnostics) {
-    if dimensions == 1 {
+/// Reports each material given strength in an axisymmetric scene: the
+/// hoop stress is not modelled.
+pub fn check_geometry(materials: &[(String, &Entry)], geometry: Geometry, diags: &mut Diagnostics) {
+    if geometry != Geometry::Axisymmetric {
         return;
     }
     for (name, e) in materials {
@@ -51,9 +51,9 @@ pub fn check_dimensions(materials: &[(String, &Entry)], dimensions: usize, diags
             diags.push(
                 Diagnostic::error(
                     s.key.span,
-                    format!("material `{name}` has strength, which ejecta models in 1 dimension only; the scene has {dimensions}"),
+                    format!("material `{name}` has strength, which ejecta models in Cartesian geometry only; the scene is axisymmetric"),
                 )
-                .with_hint("use `dimensions 1` (a planar impact, an elastic wave), or remove `strength` for a fluid"),
+                .with_hint("use `geometry cartesian` (1D, 2D plane strain or 3D), or remove `strength` for a fluid"),
             );
         }
     }
