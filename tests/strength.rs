@@ -38,6 +38,8 @@ const BOUND_PLATEAU_3D: f64 = 3.5e-3;
 const BOUND_SPEED_3D: f64 = 1.1e-2;
 const BOUND_HEL_3D: f64 = 2e-2;
 const BOUND_ENERGY_3D: f64 = 1e-5;
+/// The Johnson–Cook precursor at the HEL of A: measured −0.054 % (SSPH).
+const BOUND_HEL_JC: f64 = 1.6e-3;
 /// S_yy/S_xx in uniaxial strain: −1/2 within 7.3e-12.
 const BOUND_LATERAL: f64 = 3e-11;
 
@@ -193,15 +195,20 @@ fn an_elastic_wave_in_3d_is_uniaxial_strain() {
 /// with the energy of the jump u = σ (1/ρ0 − 1/ρ_y)/2 (Rankine–Hugoniot).
 /// In the linear limit σ_HEL = (K + 4G/3) Y/(2G).
 fn hugoniot_elastic_limit() -> (f64, f64) {
+    hugoniot_elastic_limit_at(Y)
+}
+
+/// The same for a material yielding at `y`.
+fn hugoniot_elastic_limit_at(y: f64) -> (f64, f64) {
     let eos = MieGruneisen::aluminium_6061();
-    let rho_y = RHO0 * (Y / (2.0 * G)).exp();
+    let rho_y = RHO0 * (y / (2.0 * G)).exp();
     let mut sigma = 0.0;
     for _ in 0..20 {
         let u = 0.5 * sigma * (1.0 / RHO0 - 1.0 / rho_y);
-        sigma = eos.pressure(rho_y, u) + 2.0 / 3.0 * Y;
+        sigma = eos.pressure(rho_y, u) + 2.0 / 3.0 * y;
     }
     let k = RHO0 * eos.c0 * eos.c0;
-    (sigma, (k + 4.0 / 3.0 * G) * Y / (2.0 * G))
+    (sigma, (k + 4.0 / 3.0 * G) * y / (2.0 * G))
 }
 
 /// The impact of `workflow` at 200 m/s with each scheme: no stress beyond
@@ -275,6 +282,63 @@ fn a_yielding_target_in_plane_strain_carries_the_same_precursor() {
 #[test]
 fn a_yielding_target_in_3d_carries_the_same_precursor() {
     precursor(WORKFLOW_3D, &["ssph"], BOUND_HEL_3D, BOUND_ENERGY_3D);
+}
+
+/// Johnson–Cook's flow stress of tests/data/workflows/johnson_cook_al_1d.ej
+/// (rate term off) at plastic strain `plastic` and energy `u`.
+fn johnson_cook(plastic: f64, u: f64) -> f64 {
+    let homologous = (u / 896.0 / (933.0 - 293.0)).clamp(0.0, 1.0);
+    (324e6 + 114e6 * plastic.powf(0.42)) * (1.0 - homologous.powf(1.34))
+}
+
+/// A target with the Johnson–Cook flow stress of 6061-T6 hit at 200 m/s:
+/// the precursor is at the Hugoniot elastic limit of A, and behind the
+/// plastic wave the stress lies on the surface hardened by the plastic
+/// strain each particle took.
+#[test]
+fn a_johnson_cook_target_hardens_along_its_flow_stress() {
+    let workflow = "tests/data/workflows/johnson_cook_al_1d.ej";
+    let (hel, _) = hugoniot_elastic_limit_at(324e6);
+    for s in SCHEMES {
+        let scheme = format!("simulation.scheme={s}");
+        let sets = [scheme.as_str(), "body.flyer.velocity=(200 m/s)", "run.end_time=1.5 us"];
+        let (_t, dir) = run(workflow, &sets, &[]);
+        let snap = snapshot(&dir, 6);
+        let (u, plastic) = (f64s(&snap, "InternalEnergy"), f64s(&snap, "PlasticStrain"));
+        let (_, rows) = stress_profile(&dir, 6);
+        let x = column(&snap, "Coordinates", 0);
+        // The profile's order: by x.
+        let mut order: Vec<usize> = (0..x.len()).collect();
+        order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+        let ratio: Vec<(f64, f64, f64)> = order
+            .iter()
+            .zip(&rows)
+            .map(|(&i, r)| (r.x, r.yielding * Y / johnson_cook(plastic[i], u[i]), plastic[i]))
+            .collect();
+        let beyond = ratio.iter().map(|r| r.1 - 1.0).fold(f64::MIN, f64::max);
+        assert!(beyond < 1e-12, "{s}: beyond the flow stress by {beyond:e}");
+        let behind: Vec<_> = ratio.iter().filter(|r| (0.5e-3..4e-3).contains(&r.0)).collect();
+        let (on, n) = mean(behind.iter().map(|r| r.1));
+        let (strain, _) = mean(behind.iter().map(|r| r.2));
+        println!("Johnson-Cook {s}: sqrt(3 J2)/Y(eps_p, u) behind the plastic wave {on:.5} over {n} particles, mean plastic strain {strain:.5}");
+        assert!(n > 300 && (on - 1.0).abs() < 3e-3, "{s}: sqrt(3 J2)/Y = {on}");
+        let (precursor, n) = mean(
+            rows.iter()
+                .filter(|r| r.x > 0.0 && r.plastic == 0.0 && r.yielding * Y > (1.0 - 1e-3) * 324e6)
+                .map(|r| r.sigma),
+        );
+        let err = precursor / hel - 1.0;
+        println!(
+            "Johnson-Cook {s}: precursor {:.2} MPa over {n} particles, HEL of A {:.2} MPa ({:+.3} %)",
+            precursor / 1e6,
+            hel / 1e6,
+            100.0 * err
+        );
+        assert!(
+            n >= 3 && err.abs() < BOUND_HEL_JC,
+            "{s}: precursor {precursor} vs {hel}"
+        );
+    }
 }
 
 /// Snapshots name each material's strength in `/Materials`.

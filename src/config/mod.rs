@@ -223,6 +223,44 @@ pub struct Strength {
 pub enum Yield {
     /// Von Mises with a constant yield stress Y (Pa): √(3 J₂) ≤ Y.
     VonMises { stress: f64 },
+    /// Von Mises with the flow stress of Johnson & Cook (1983).
+    JohnsonCook(JohnsonCook),
+}
+
+/// Y = (A + B ε_p^n) (1 + C ln max(ε̇/ε̇0, 1)) (1 − T*^m), with ε_p the
+/// equivalent plastic strain, ε̇ the equivalent strain rate and
+/// T* = (T − T_room)/(T_melt − T_room) clamped to [0, 1], the temperature
+/// T = T_room + u/c_p from the specific internal energy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JohnsonCook {
+    /// A and B (Pa); n, C and m.
+    pub a: f64,
+    pub b: f64,
+    pub n: f64,
+    pub c: f64,
+    pub m: f64,
+    /// ε̇0 (1/s).
+    pub reference_strain_rate: f64,
+    /// T_room and T_melt (K).
+    pub room_temperature: f64,
+    pub melt_temperature: f64,
+    /// c_p (J/(kg K)).
+    pub heat_capacity: f64,
+}
+
+impl JohnsonCook {
+    /// The flow stress at plastic strain `plastic`, equivalent strain rate
+    /// `rate` (1/s) and specific internal energy `u` (J/kg); 0 when molten.
+    #[inline]
+    pub fn flow_stress(&self, plastic: f64, rate: f64, u: f64) -> f64 {
+        let homologous = (u / self.heat_capacity / (self.melt_temperature - self.room_temperature)).max(0.0);
+        if homologous >= 1.0 {
+            return 0.0;
+        }
+        let hardening = self.a + self.b * plastic.powf(self.n);
+        let rate = 1.0 + self.c * (rate / self.reference_strain_rate).max(1.0).ln();
+        hardening * rate * (1.0 - homologous.powf(self.m))
+    }
 }
 
 impl Yield {
@@ -230,13 +268,34 @@ impl Yield {
     pub fn name(&self) -> &'static str {
         match self {
             Yield::VonMises { .. } => "von_mises",
+            Yield::JohnsonCook(_) => "johnson_cook",
         }
     }
 
-    /// The yield stress Y (Pa).
+    /// The yield stress of the material at rest, unstrained and at room
+    /// temperature (Pa).
     pub fn stress(&self) -> f64 {
         match self {
             Yield::VonMises { stress } => *stress,
+            Yield::JohnsonCook(jc) => jc.a,
+        }
+    }
+
+    /// The model's parameters beyond `stress`, by their snapshot attribute
+    /// names, with their units.
+    pub fn parameters(&self) -> Vec<(&'static str, f64, &'static str)> {
+        match self {
+            Yield::VonMises { .. } => Vec::new(),
+            Yield::JohnsonCook(jc) => vec![
+                ("JohnsonCookB", jc.b, "Pa"),
+                ("JohnsonCookN", jc.n, ""),
+                ("JohnsonCookC", jc.c, ""),
+                ("JohnsonCookM", jc.m, ""),
+                ("ReferenceStrainRate", jc.reference_strain_rate, "1/s"),
+                ("RoomTemperature", jc.room_temperature, "K"),
+                ("MeltTemperature", jc.melt_temperature, "K"),
+                ("HeatCapacity", jc.heat_capacity, "J/(kg K)"),
+            ],
         }
     }
 }

@@ -183,9 +183,15 @@ pub fn summary(c: &Config) -> String {
     for m in &c.materials {
         let _ = writeln!(s, "  material    {}: {}", m.name, m.eos.describe());
         if let Some(st) = &m.strength {
+            let more: String = st
+                .yield_model
+                .parameters()
+                .iter()
+                .map(|(name, value, unit)| format!(", {name} {:e} {unit}", num(*value)).trim_end().to_string())
+                .collect();
             let _ = writeln!(
                 s,
-                "              strength: G {:e} Pa, {} yield stress {:e} Pa",
+                "              strength: G {:e} Pa, {} yield stress {:e} Pa{more}",
                 num(st.shear_modulus),
                 st.yield_model.name(),
                 num(st.yield_model.stress())

@@ -405,6 +405,9 @@ pub(crate) fn write_materials(group: &Group, materials: &[Material]) -> hdf5::Re
             attr_scalar(&g, "ShearModulus", strength.shear_modulus)?;
             attr_str(&g, "Yield", strength.yield_model.name())?;
             attr_scalar(&g, "YieldStress", strength.yield_model.stress())?;
+            for (name, value, _unit) in strength.yield_model.parameters() {
+                attr_scalar(&g, name, value)?;
+            }
         }
     }
     Ok(())

@@ -18,7 +18,7 @@
 
 use super::viscosity::{Viscosity, ViscousFields};
 use super::{ForceTerm, Module, Pair, PairSums, StepEnd};
-use crate::config::Material;
+use crate::config::{JohnsonCook, Material, Yield};
 use crate::sph::arrays::ColumnSpec;
 use crate::sph::density::VELOCITY_GRADIENT;
 use crate::sph::particles::{Derived, State};
@@ -94,13 +94,22 @@ const COLUMNS: [&[ColumnSpec]; 3] = [
 ];
 const DERIVED: [&[ColumnSpec]; 3] = [&[], &[gradient(2)], &[gradient(3)]];
 
-/// Shear modulus G, yield stress Y and the bound 2Y/3 on |S_xx| in 1D of
-/// one material.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The yield stress of one material.
+#[derive(Clone, Debug, Default, PartialEq)]
+enum Flow {
+    /// A constant Y (von Mises); 0 for a fluid.
+    #[default]
+    Constant,
+    JohnsonCook(JohnsonCook),
+}
+
+/// Shear modulus G, yield stress Y (the initial one for Johnson–Cook) and
+/// flow stress of one material.
+#[derive(Clone, Debug, Default, PartialEq)]
 struct Elastic {
     shear_modulus: f64,
     yield_stress: f64,
-    bound: f64,
+    flow: Flow,
 }
 
 /// The strength of the scene's materials, indexed by `MaterialID`; a
@@ -110,6 +119,15 @@ pub struct Strength {
     materials: Vec<Elastic>,
 }
 
+/// What the yield stress of a particle depends on besides its material.
+struct Local<'a> {
+    plastic: f64,
+    u: f64,
+    /// ∇·v in 1D, the velocity gradient in 2D and 3D.
+    div: f64,
+    gradient: &'a [f64],
+}
+
 impl Strength {
     /// The module for `materials`, if any of them has strength.
     pub fn new(materials: &[Material]) -> Option<Self> {
@@ -117,7 +135,10 @@ impl Strength {
             m.strength.as_ref().map_or(Elastic::default(), |s| Elastic {
                 shear_modulus: s.shear_modulus,
                 yield_stress: s.yield_model.stress(),
-                bound: 2.0 / 3.0 * s.yield_model.stress(),
+                flow: match &s.yield_model {
+                    Yield::VonMises { .. } => Flow::Constant,
+                    Yield::JohnsonCook(jc) => Flow::JohnsonCook(jc.clone()),
+                },
             })
         };
         materials.iter().any(|m| m.strength.is_some()).then(|| Strength {
@@ -126,17 +147,29 @@ impl Strength {
     }
 
     /// The material of `material`'s index.
-    fn of(&self, material: u32) -> Elastic {
-        self.materials[material as usize]
+    fn of(&self, material: u32) -> &Elastic {
+        &self.materials[material as usize]
     }
 
-    /// The S of a particle of `material` returned to its yield surface;
-    /// the amount √(3 J₂) − Y it had beyond it.
+    /// The yield stress of a particle of `material` in the state `at`.
     #[inline]
-    fn returned<const D: usize>(&self, material: u32, stress: &mut [f64]) -> f64 {
+    fn yield_stress<const D: usize>(&self, material: u32, at: Local) -> f64 {
+        let e = self.of(material);
+        match &e.flow {
+            Flow::Constant => e.yield_stress,
+            Flow::JohnsonCook(jc) => {
+                jc.flow_stress(at.plastic, tensor::equivalent_rate::<D>(at.div, at.gradient), at.u)
+            }
+        }
+    }
+
+    /// The S of a particle returned to the yield surface √(3 J₂) = y; the
+    /// amount √(3 J₂) − y it had beyond it.
+    #[inline]
+    fn returned<const D: usize>(y: f64, stress: &mut [f64]) -> f64 {
         if D == 1 {
             // |S_xx| ≤ 2Y/3, without the roots of the general case.
-            let (bound, x) = (self.of(material).bound, &mut stress[0]);
+            let (bound, x) = (2.0 / 3.0 * y, &mut stress[0]);
             let excess = x.abs() - bound;
             if excess > 0.0 {
                 *x = bound.copysign(*x);
@@ -144,7 +177,6 @@ impl Strength {
             }
             return 0.0;
         }
-        let y = self.of(material).yield_stress;
         let equivalent = (3.0 * tensor::j2(&tensor::unpack::<D>(stress))).sqrt();
         if equivalent > y {
             let k = y / equivalent;
@@ -152,6 +184,15 @@ impl Strength {
             return equivalent - y;
         }
         0.0
+    }
+}
+
+/// The velocity gradient of the evaluation: none in 1D, which takes ∇·v.
+fn gradient_of<const D: usize>(columns: &crate::sph::arrays::Columns) -> &[f64] {
+    if D == 1 {
+        &[]
+    } else {
+        columns.get(VELOCITY_GRADIENT)
     }
 }
 
@@ -171,12 +212,23 @@ impl<const D: usize> Module<D> for Strength {
     /// The predicted stress on the yield surface, and the longitudinal
     /// sound speed.
     fn after_density(&self, s: &State<D>, d: &mut Derived<D>) {
-        let stress = d.columns.get_mut(STRESS.name);
-        (stress.par_chunks_mut(components(D)), &s.material[..])
-            .into_par_iter()
-            .for_each(|(x, &m)| {
-                self.returned::<D>(m, x);
-            });
+        let plastic = s.columns.get(PLASTIC.name);
+        let (stress, gradient): (&mut [f64], &[f64]) = if D == 1 {
+            (d.columns.get_mut(STRESS.name), &[])
+        } else {
+            let (stress, gradient) = d.columns.two_mut(STRESS.name, VELOCITY_GRADIENT);
+            (stress, gradient)
+        };
+        let (u, div) = (&d.u, &d.div_v);
+        stress.par_chunks_mut(components(D)).enumerate().for_each(|(i, x)| {
+            let at = Local {
+                plastic: plastic[i],
+                u: u[i],
+                div: div[i],
+                gradient: gradient.get(i * D * D..(i + 1) * D * D).unwrap_or(&[]),
+            };
+            Self::returned::<D>(self.yield_stress::<D>(s.material[i], at), x);
+        });
         (&mut d.sound_speed, &d.rho, &s.material)
             .into_par_iter()
             .for_each(|(c, rho, &m)| {
@@ -212,15 +264,25 @@ impl<const D: usize> Module<D> for Strength {
     }
 
     /// The radial return, and the equivalent plastic strain
-    /// (√(3 J₂) − Y)/(3G) it took.
-    fn after_step(&self, s: &mut State<D>, _d: &Derived<D>, _step: &mut StepEnd) {
+    /// (√(3 J₂) − Y)/(3G) it took; the yield stress is that of the state
+    /// before the return.
+    fn after_step(&self, s: &mut State<D>, d: &Derived<D>, _step: &mut StepEnd) {
+        let gradient = gradient_of::<D>(&d.columns);
+        let (u, div, material) = (&s.u, &d.div_v, &s.material);
         let (stress, plastic) = s.columns.two_mut(STRESS.name, PLASTIC.name);
-        (stress.par_chunks_mut(components(D)), plastic, &s.material[..])
+        (stress.par_chunks_mut(components(D)), plastic)
             .into_par_iter()
-            .for_each(|(x, p, &m)| {
-                let excess = self.returned::<D>(m, x);
+            .enumerate()
+            .for_each(|(i, (x, p))| {
+                let at = Local {
+                    plastic: *p,
+                    u: u[i],
+                    div: div[i],
+                    gradient: gradient.get(i * D * D..(i + 1) * D * D).unwrap_or(&[]),
+                };
+                let excess = Self::returned::<D>(self.yield_stress::<D>(material[i], at), x);
                 if excess > 0.0 {
-                    *p += excess / (3.0 * self.of(m).shear_modulus);
+                    *p += excess / (3.0 * self.of(material[i]).shear_modulus);
                 }
             });
     }
@@ -321,6 +383,25 @@ mod tensor {
         0.5 * m.iter().flatten().map(|x| x * x).sum::<f64>()
     }
 
+    /// The equivalent strain rate √((2/3) ė:ė), ė the deviatoric part of
+    /// the strain rate: (2/3)|∇·v| in 1D (uniaxial strain), from the
+    /// velocity gradient `l` in 2D and 3D.
+    #[inline]
+    pub fn equivalent_rate<const D: usize>(div: f64, l: &[f64]) -> f64 {
+        if D == 1 {
+            return 2.0 / 3.0 * div.abs();
+        }
+        let mut strain = [[0.0; 3]; 3];
+        for a in 0..D {
+            for b in 0..D {
+                strain[a][b] = 0.5 * (l[a * D + b] + l[b * D + a]);
+            }
+        }
+        let third = (strain[0][0] + strain[1][1] + strain[2][2]) / 3.0;
+        (0..3).for_each(|a| strain[a][a] -= third);
+        (2.0 / 3.0 * strain.iter().flatten().map(|x| x * x).sum::<f64>()).sqrt()
+    }
+
     /// dS/dt = 2G (ε̇ − tr(ε̇) I/3) + Ω S − S Ω into `out`, for the velocity
     /// gradient `l` (∂v_a/∂x_b, row-major D × D) and the stress `s`; the
     /// out-of-plane rows of ε̇ and Ω are 0 (plane strain in 2D).
@@ -392,5 +473,35 @@ mod tensor {
             assert!((full[0][0] - 8.0).abs() < 1e-14 && (full[1][1] + 4.0).abs() < 1e-14);
             assert!((full[2][2] + 4.0).abs() < 1e-14 && out[2..].iter().all(|&x| x == 0.0));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::JohnsonCook;
+
+    /// Al 6061-T6 (Johnson & Cook 1983 parameters as iSALE takes them).
+    const AL6061: JohnsonCook = JohnsonCook {
+        a: 324e6,
+        b: 114e6,
+        n: 0.42,
+        c: 0.002,
+        m: 1.34,
+        reference_strain_rate: 1.0,
+        room_temperature: 293.0,
+        melt_temperature: 933.0,
+        heat_capacity: 896.0,
+    };
+
+    #[test]
+    fn the_johnson_cook_flow_stress_hardens_stiffens_and_softens() {
+        // Cold, unstrained, slow: A.
+        assert_eq!(AL6061.flow_stress(0.0, 0.5, 0.0), 324e6);
+        // ε_p = 0.1, ε̇ = 1e4 /s, T* = 1/2 (u = 320 K × c_p), evaluated by
+        // hand: (324 + 114 × 0.1^0.42) × (1 + 0.002 ln 1e4) × (1 − 0.5^1.34) MPa.
+        let y = AL6061.flow_stress(0.1, 1e4, 320.0 * 896.0);
+        assert!((y / 226.327_777_825e6 - 1.0).abs() < 1e-11, "{y}");
+        // Molten: no strength.
+        assert_eq!(AL6061.flow_stress(0.1, 1e4, 640.0 * 896.0), 0.0);
     }
 }
