@@ -2,7 +2,8 @@
 //! material block, and the check that the scene's geometry supports it.
 
 use super::reader::{self, BlockReader};
-use crate::config::{Geometry, JohnsonCook, Strength, Yield};
+use super::simulation::Simulation;
+use crate::config::{Boundary, Geometry, JohnsonCook, Strength, Yield};
 use crate::workflow::ast::{Block, Entry};
 use crate::workflow::diagnostics::{Diagnostic, Diagnostics};
 use crate::workflow::units::Dim;
@@ -53,8 +54,8 @@ fn johnson_cook(r: &mut BlockReader, diags: &mut Diagnostics) -> Option<JohnsonC
             .and_then(|x| reader::non_negative(x, dim, diags))
     };
     let b = at_least_zero("b", "114 MPa", Dim::PRESSURE, diags);
-    let n = at_least_zero("n", "0.42", Dim::NONE, diags);
     let c = at_least_zero("c", "0.002", Dim::NONE, diags);
+    let n = r.positive("n", "0.42", Dim::NONE, diags);
     let a = r.positive("a", "324 MPa", Dim::PRESSURE, diags);
     let m = r.positive("m", "1.34", Dim::NONE, diags);
     let rate = r.positive("reference_strain_rate", "1", Dim::new(0, 0, -1, 0), diags);
@@ -84,21 +85,34 @@ fn johnson_cook(r: &mut BlockReader, diags: &mut Diagnostics) -> Option<JohnsonC
     })
 }
 
-/// Reports each material given strength in an axisymmetric scene: the
-/// hoop stress is not modelled.
-pub fn check_geometry(materials: &[(String, &Entry)], geometry: Geometry, diags: &mut Diagnostics) {
-    if geometry != Geometry::Axisymmetric {
+/// Reports each material given strength in a scene whose geometry the
+/// module does not model: axisymmetric (the hoop stress), or 2D and 3D with
+/// mirror planes (the shear stress of a mirror image changes sign, which
+/// the pair term and the reflection of a crossing particle do not do yet).
+pub fn check_scene(materials: &[(String, &Entry)], sim: &Simulation, diags: &mut Diagnostics) {
+    let mirrored = sim.dimensions > 1 && sim.domain.boundary.contains(&Boundary::Mirror);
+    let (why, hint) = if sim.geometry == Geometry::Axisymmetric {
+        (
+            "in Cartesian geometry only; the scene is axisymmetric",
+            "use `geometry cartesian` (1D, 2D plane strain or 3D), or remove `strength` for a fluid",
+        )
+    } else if mirrored {
+        (
+            "without mirror boundaries in 2D and 3D; the scene has a mirror plane",
+            "use `open` or `periodic` boundaries (model the whole body instead of a half or a quarter), or remove `strength` for a fluid",
+        )
+    } else {
         return;
-    }
+    };
     for (name, e) in materials {
         let Some(block) = &e.block else { continue };
         for s in block.entries.iter().filter(|s| s.key.value == "strength") {
             diags.push(
                 Diagnostic::error(
                     s.key.span,
-                    format!("material `{name}` has strength, which ejecta models in Cartesian geometry only; the scene is axisymmetric"),
+                    format!("material `{name}` has strength, which ejecta models {why}"),
                 )
-                .with_hint("use `geometry cartesian` (1D, 2D plane strain or 3D), or remove `strength` for a fluid"),
+                .with_hint(hint),
             );
         }
     }
