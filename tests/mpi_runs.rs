@@ -177,6 +177,34 @@ fn an_elastic_plastic_impact_in_2d_is_bitwise_on_1_to_4_ranks() {
     );
 }
 
+/// Yielding rings in (r, z): the hoop terms read each ring's own radius,
+/// the pair sums the halo's radii and velocities, and the axis's images
+/// carry S_rz with the opposite sign.
+#[test]
+fn a_yielding_impact_on_rings_is_bitwise_on_1_to_4_ranks() {
+    ranks_match_serial(
+        "workflows/verification/elastic_wave_al_rz.ej",
+        &[
+            "body.flyer.velocity=(0 m/s, 200 m/s)",
+            "body.flyer.region.max=(1 mm, 0 mm)",
+            "body.target.region.max=(2 mm, 2 mm)",
+            "body.flyer.lattice.spacing=0.1 mm",
+            "body.target.lattice.spacing=0.1 mm",
+            "run.end_time=0.3 us",
+            "output.every=0.1 us",
+        ],
+    );
+}
+
+/// A block yielding against a mirror plane in 2D.
+#[test]
+fn a_yielding_block_at_a_mirror_plane_is_bitwise_on_1_to_4_ranks() {
+    ranks_match_serial(
+        "tests/data/workflows/strength_mirror_half_2d.ej",
+        &["run.end_time=0.5 us", "output.every=0.25 us"],
+    );
+}
+
 /// Resumes the checkpoint `file` on `ranks` ranks into `out`.
 fn resume(ranks: usize, file: &Path, out: &Path, ck: &Path) -> Output {
     output(

@@ -14,6 +14,7 @@ use ejecta::eos::{EquationOfState, MieGruneisen};
 const WORKFLOW: &str = "workflows/verification/elastic_wave_al_1d.ej";
 const WORKFLOW_2D: &str = "workflows/verification/elastic_wave_al_2d.ej";
 const WORKFLOW_3D: &str = "workflows/verification/elastic_wave_al_3d.ej";
+const WORKFLOW_RZ: &str = "workflows/verification/elastic_wave_al_rz.ej";
 const SCHEMES: [&str; 2] = ["ssph", "disph"];
 const RHO0: f64 = 2703.0;
 const G: f64 = 27.6e9;
@@ -42,6 +43,18 @@ const BOUND_ENERGY_3D: f64 = 1e-5;
 const BOUND_HEL_JC: f64 = 1.6e-3;
 /// S_yy/S_xx in uniaxial strain: −1/2 within 7.3e-12.
 const BOUND_LATERAL: f64 = 3e-11;
+/// (r, z) at 50 um, between 0.1 and 1 mm from the axis: plateau within
+/// 0.237 %, front speed −0.111 %, S_rr/S_zz within 7.4e-3 of −1/2 (the
+/// hoop rate v_r/r of rings that the axis's pressure moves); the energy of
+/// the whole disc, whose rim the hoop stress acts on, within 5.5e-5 of the
+/// impact's kinetic energy (DISPH; 1.5e-5 SSPH).
+const BOUND_PLATEAU_RZ: f64 = 3.5e-3;
+const BOUND_SPEED_RZ: f64 = 3.5e-3;
+const BOUND_LATERAL_RZ: f64 = 1.5e-2;
+const BOUND_ENERGY_RZ: f64 = 1.5e-4;
+/// Rings within this distance of the axis: the first two feel the axis's
+/// pressure artefact (docs/impacts.md).
+const RZ_NEAR_AXIS: std::ops::Range<f64> = 0.1e-3..1e-3;
 
 /// One particle of a profile along x.
 #[derive(Clone, Copy)]
@@ -59,8 +72,20 @@ struct Row {
 /// The particles of snapshot `index` along x. S has 1 (1D), 3 (2D: xx,
 /// yy, xy) or 5 (3D: xx, yy, xy, xz, yz) components, S_zz = −S_xx − S_yy.
 fn stress_profile(dir: &std::path::Path, index: u32) -> (f64, Vec<Row>) {
+    profile(dir, index, false)
+}
+
+/// The profile of `stress_profile`; with `rings` ((r, z), `WORKFLOW_RZ`)
+/// along z over the rings `RZ_NEAR_AXIS`, with S_zz as "xx" and S_rr as
+/// "yy".
+fn profile(dir: &std::path::Path, index: u32, rings: bool) -> (f64, Vec<Row>) {
     let snap = snapshot(dir, index);
-    let x = column(&snap, "Coordinates", 0);
+    let radius = column(&snap, "Coordinates", 0);
+    let x = if rings {
+        column(&snap, "Coordinates", 1)
+    } else {
+        radius.clone()
+    };
     let (p, s) = (f64s(&snap, "Pressure"), f64s(&snap, "DeviatoricStress"));
     let plastic = f64s(&snap, "PlasticStrain");
     let w = s.len() / x.len();
@@ -68,6 +93,7 @@ fn stress_profile(dir: &std::path::Path, index: u32) -> (f64, Vec<Row>) {
         let c = &s[i * w..(i + 1) * w];
         let (xx, yy, shear) = match w {
             1 => (c[0], -0.5 * c[0], 0.0),
+            3 if rings => (c[1], c[0], c[2] * c[2]),
             3 => (c[0], c[1], c[2] * c[2]),
             _ => (c[0], c[1], c[2] * c[2] + c[3] * c[3] + c[4] * c[4]),
         };
@@ -81,7 +107,8 @@ fn stress_profile(dir: &std::path::Path, index: u32) -> (f64, Vec<Row>) {
             plastic: plastic[i],
         }
     };
-    let mut rows: Vec<Row> = (0..x.len()).map(row).collect();
+    let near = |i: &usize| !rings || RZ_NEAR_AXIS.contains(&radius[*i]);
+    let mut rows: Vec<Row> = (0..x.len()).filter(near).map(row).collect();
     rows.sort_by(|a, b| a.x.total_cmp(&b.x));
     (snap.header.time, rows)
 }
@@ -96,13 +123,19 @@ fn front(rows: &[Row], level: f64) -> f64 {
 
 /// Σ m (v²/2 + u) of a snapshot.
 fn total_energy(dir: &std::path::Path, index: u32) -> f64 {
+    let (kinetic, internal) = energies(dir, index);
+    kinetic + internal
+}
+
+/// Σ m v²/2 and Σ m u of a snapshot.
+fn energies(dir: &std::path::Path, index: u32) -> (f64, f64) {
     let snap = snapshot(dir, index);
-    let (m, u, v) = (
-        f64s(&snap, "Masses"),
-        f64s(&snap, "InternalEnergy"),
-        column(&snap, "Velocities", 0),
-    );
-    (0..m.len()).map(|i| m[i] * (0.5 * v[i] * v[i] + u[i])).sum()
+    let (m, u) = (f64s(&snap, "Masses"), f64s(&snap, "InternalEnergy"));
+    let v = f64s(&snap, "Velocities");
+    let w = v.len() / m.len();
+    let speed2 = |i: usize| v[i * w..(i + 1) * w].iter().map(|x| x * x).sum::<f64>();
+    let kinetic = (0..m.len()).map(|i| 0.5 * m[i] * speed2(i)).sum();
+    (kinetic, (0..m.len()).map(|i| m[i] * u[i]).sum())
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> (f64, usize) {
@@ -129,8 +162,8 @@ fn elastic_jump(up: f64) -> (f64, f64) {
 
 /// The elastic wave of `workflow` with each scheme: its plateau and front
 /// speed against the Rankine–Hugoniot jump; in 2D and 3D also the lateral
-/// stress of uniaxial strain, S_yy = −S_xx/2.
-fn elastic_wave(workflow: &str, schemes: &[&str], bound_plateau: f64, bound_speed: f64) {
+/// stress of uniaxial strain, S_yy = −S_xx/2, within `bound_lateral`.
+fn elastic_wave(workflow: &str, schemes: &[&str], bound_plateau: f64, bound_speed: f64, bound_lateral: f64) {
     let c0 = MieGruneisen::aluminium_6061().c0;
     let c_l = (c0 * c0 + 4.0 / 3.0 * G / RHO0).sqrt();
     assert!((c_l - 6408.8).abs() < 0.1, "{c_l}");
@@ -140,11 +173,12 @@ fn elastic_wave(workflow: &str, schemes: &[&str], bound_plateau: f64, bound_spee
         "elastic jump {jump:.1} m/s, {:.3} MPa; c_L {c_l:.1} m/s, c0 {c0} m/s",
         sigma / 1e6
     );
+    let last = if workflow == WORKFLOW_RZ { 3 } else { 4 };
     for s in schemes {
         let (_t, dir) = run(workflow, &[&format!("simulation.scheme={s}")], &[]);
         let mut fronts = Vec::new();
-        for k in [1, 4] {
-            let (t, rows) = stress_profile(&dir, k);
+        for k in [1, last] {
+            let (t, rows) = profile(&dir, k, workflow == WORKFLOW_RZ);
             let plateau: Vec<Row> = rows.iter().filter(|r| (0.3e-3..1e-3).contains(&r.x)).copied().collect();
             let (mean_sigma, n) = mean(plateau.iter().map(|r| r.sigma));
             assert!(n > 60, "{n} particles in the plateau");
@@ -157,7 +191,7 @@ fn elastic_wave(workflow: &str, schemes: &[&str], bound_plateau: f64, bound_spee
             );
             assert!(err.abs() < bound_plateau, "{s}: plateau {mean_sigma} vs {sigma}");
             assert!(
-                lateral < BOUND_LATERAL,
+                lateral < bound_lateral,
                 "{s}: S_yy/S_xx departs from -1/2 by {lateral:e}"
             );
             assert!(rows.iter().all(|r| r.plastic == 0.0), "{s}: the elastic wave yielded");
@@ -171,22 +205,40 @@ fn elastic_wave(workflow: &str, schemes: &[&str], bound_plateau: f64, bound_spee
             100.0 * (speed / c_l - 1.0)
         );
         assert!(err.abs() < bound_speed, "{s}: front speed {speed} vs {jump}");
+        if workflow == WORKFLOW_RZ {
+            // The hoop stress's work on the rim is heat too.
+            let (e0, e1) = (total_energy(&dir, 0), total_energy(&dir, last));
+            let drift = (e1 - e0) / energies(&dir, 0).0;
+            println!("elastic {workflow} {s}: total energy {e0:.6e} -> {e1:.6e} ({drift:+.2e} of the kinetic)");
+            assert!(drift.abs() < BOUND_ENERGY_RZ, "{s}: energy {e0} -> {e1}");
+        }
     }
 }
 
 #[test]
 fn an_elastic_wave_runs_at_the_longitudinal_sound_speed() {
-    elastic_wave(WORKFLOW, &SCHEMES, BOUND_PLATEAU, BOUND_SPEED);
+    elastic_wave(WORKFLOW, &SCHEMES, BOUND_PLATEAU, BOUND_SPEED, BOUND_LATERAL);
 }
 
 #[test]
 fn an_elastic_wave_in_plane_strain_is_uniaxial_strain() {
-    elastic_wave(WORKFLOW_2D, &SCHEMES, BOUND_PLATEAU_2D, BOUND_SPEED_2D);
+    elastic_wave(WORKFLOW_2D, &SCHEMES, BOUND_PLATEAU_2D, BOUND_SPEED_2D, BOUND_LATERAL);
 }
 
 #[test]
 fn an_elastic_wave_in_3d_is_uniaxial_strain() {
-    elastic_wave(WORKFLOW_3D, &SCHEMES, BOUND_PLATEAU_3D, BOUND_SPEED_3D);
+    elastic_wave(WORKFLOW_3D, &SCHEMES, BOUND_PLATEAU_3D, BOUND_SPEED_3D, BOUND_LATERAL);
+}
+
+#[test]
+fn an_elastic_wave_along_the_axis_of_rings_is_uniaxial_strain() {
+    elastic_wave(
+        WORKFLOW_RZ,
+        &SCHEMES,
+        BOUND_PLATEAU_RZ,
+        BOUND_SPEED_RZ,
+        BOUND_LATERAL_RZ,
+    );
 }
 
 /// The state at the Hugoniot elastic limit. Hooke's law integrated in
@@ -371,4 +423,59 @@ fn check_shows_the_strength_of_a_scene() {
         text.contains("strength: G 2.76e10 Pa, von_mises yield stress 4.14e8 Pa"),
         "{text}"
     );
+}
+
+/// Particle states of a snapshot keyed by their position in snapshot 0
+/// (in units of 1e-7 m): (x, S) per particle.
+fn by_start(dir: &std::path::Path, index: u32) -> std::collections::HashMap<(i64, i64), ([f64; 2], Vec<f64>)> {
+    let (first, last) = (snapshot(dir, 0), snapshot(dir, index));
+    let id = |s: &ejecta::io::Snapshot| s.u64_field("ParticleIDs").expect("ids").to_vec();
+    let (ids0, ids) = (id(&first), id(&last));
+    let (x0, y0) = (column(&first, "Coordinates", 0), column(&first, "Coordinates", 1));
+    let (x, y) = (column(&last, "Coordinates", 0), column(&last, "Coordinates", 1));
+    let s = f64s(&last, "DeviatoricStress");
+    let start: std::collections::HashMap<u64, (i64, i64)> = (0..ids0.len())
+        .map(|i| (ids0[i], ((x0[i] * 1e7).round() as i64, (y0[i] * 1e7).round() as i64)))
+        .collect();
+    (0..ids.len())
+        .map(|i| (start[&ids[i]], ([x[i], y[i]], s[3 * i..3 * i + 3].to_vec())))
+        .collect()
+}
+
+/// A mirror plane is the scene's other half: a flyer's edge sheared into a
+/// block modelled whole and as its half x > 0 with a mirror at x = 0,
+/// whose images carry S_xy with the opposite sign. The half's particles
+/// end where the whole's do, with the same stress: measured within
+/// 2.8e-18 m and 1.4e-12 of the largest |S| (SSPH), after the block has
+/// yielded (plastic strain up to 0.135).
+#[test]
+fn a_mirror_plane_is_the_other_half_of_a_yielding_block() {
+    for s in SCHEMES {
+        let scheme = format!("simulation.scheme={s}");
+        let (_h, half) = run("tests/data/workflows/strength_mirror_half_2d.ej", &[&scheme], &[]);
+        let (_f, full) = run("tests/data/workflows/strength_mirror_full_2d.ej", &[&scheme], &[]);
+        let (half, full) = (by_start(&half, 1), by_start(&full, 1));
+        let largest = full
+            .values()
+            .flat_map(|(_, s)| s.iter().map(|x| x.abs()))
+            .fold(0.0, f64::max);
+        let shear = full.values().map(|(_, s)| s[2].abs()).fold(0.0, f64::max);
+        let (mut dx, mut ds) = (0.0f64, 0.0f64);
+        for (key, (x, stress)) in &half {
+            let (y, other) = &full[key];
+            dx = dx.max((x[0] - y[0]).abs().max((x[1] - y[1]).abs()));
+            let d = stress.iter().zip(other).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            ds = ds.max(d / largest);
+        }
+        println!("mirror {s}: {} particles, positions within {dx:.1e} m, S within {ds:.1e} of {largest:.3e} Pa (S_xy up to {shear:.3e} Pa)", half.len());
+        assert!(
+            half.len() == 500 && shear > 1e8,
+            "{s}: {} particles, S_xy {shear}",
+            half.len()
+        );
+        assert!(
+            dx < 1e-15 && ds < 1e-10,
+            "{s}: the half departs from the whole by {dx:e} m, {ds:e} of |S|"
+        );
+    }
 }

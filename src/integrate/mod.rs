@@ -37,20 +37,27 @@ pub fn kick<const D: usize>(s: &mut State<D>, half_dt: f64, evolve_density: bool
 }
 
 /// Drift positions with the half-step velocities, wrapping periodic axes
-/// and reflecting particles that crossed a mirror plane.
+/// and reflecting particles that crossed a mirror plane, with the fields
+/// of theirs that reflection changes (`sph::arrays::Parity`).
 pub fn drift<const D: usize>(s: &mut State<D>, dt: f64, space: &Space<D>) {
     let mirrors = space.mirror_axes() != 0;
-    (&mut s.pos, &mut s.vel, &mut s.acc)
+    let reflected: Vec<(usize, u32)> = (&mut s.pos, &mut s.vel, &mut s.acc)
         .into_par_iter()
-        .for_each(|(x, v, a)| {
+        .enumerate()
+        .filter_map(|(i, (x, v, a))| {
             for k in 0..D {
                 x[k] += v[k] * dt;
             }
             space.wrap(x);
-            if mirrors {
-                space.reflect(x, v, a);
-            }
-        });
+            let mask = if mirrors { space.reflect(x, v, a) } else { 0 };
+            (mask != 0).then_some((i, mask))
+        })
+        .collect();
+    if s.columns.has_parity() {
+        for (i, mask) in reflected {
+            s.columns.reflect(i, mask);
+        }
+    }
 }
 
 /// The state at the end of the step as the force evaluation sees it:

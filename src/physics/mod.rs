@@ -94,6 +94,9 @@ pub trait ForceTerm: Copy + Send + Sync {
 pub struct Pair<const D: usize> {
     pub i: usize,
     pub j: usize,
+    /// The mirror image j is seen in: the mask of the axes it is
+    /// reflected along (`sph::arrays::Parity`), 0 for j itself.
+    pub image: u32,
     /// r_ij = x_i − x_j and v_ij = v_i − v_j.
     pub dx: [f64; D],
     pub dv: [f64; D],
@@ -108,10 +111,18 @@ pub struct Pair<const D: usize> {
 
 impl<const D: usize> Pair<D> {
     #[inline(always)]
-    pub fn new((i, j): (usize, usize), dx: [f64; D], dv: [f64; D], vdotr: f64, r: f64, (gi, gj): (f64, f64)) -> Self {
+    pub fn new(
+        (i, j, image): (usize, usize, u32),
+        dx: [f64; D],
+        dv: [f64; D],
+        vdotr: f64,
+        r: f64,
+        (gi, gj): (f64, f64),
+    ) -> Self {
         Pair {
             i,
             j,
+            image,
             dx,
             dv,
             vdotr,
@@ -192,7 +203,7 @@ pub fn solid_term(c: &Config) -> Option<strength::Solid> {
 /// limiter reads.
 pub fn modules<const D: usize>(c: &Config) -> Modules<D> {
     let mut m: Modules<D> = Vec::new();
-    if let Some(s) = strength::Strength::new(&c.materials) {
+    if let Some(s) = strength::Strength::new(&c.materials, c.geometry == crate::config::Geometry::Axisymmetric) {
         m.push(Box::new(s));
     }
     m.push(Box::new(force_term(c)));

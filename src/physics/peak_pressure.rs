@@ -3,7 +3,7 @@
 //! impact benchmarks (Pierazzo et al. 2008).
 
 use super::Module;
-use crate::sph::arrays::ColumnSpec;
+use crate::sph::arrays::{ColumnSpec, Parity};
 use crate::sph::particles::{Derived, State};
 use rayon::prelude::*;
 
@@ -19,6 +19,7 @@ const PEAK: ColumnSpec = ColumnSpec {
     unit: "Pa",
     snapshot: true,
     rate: None,
+    parity: Parity::Even,
 };
 
 impl<const D: usize> Module<D> for PeakPressure {

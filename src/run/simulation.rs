@@ -34,15 +34,14 @@ pub struct Settings<const D: usize> {
     /// The term the force pass adds to the scheme's (`physics::force_term`).
     pub force_term: SceneForceTerm,
     /// The term that replaces it in a scene with strength
-    /// (`physics::solid_term`), which is Cartesian.
+    /// (`physics::solid_term`).
     pub solid: Option<Solid>,
     pub geometry: Geometry,
     /// The scene's physics modules (`physics::modules`), called in order.
     pub modules: Modules<D>,
 }
 
-/// The force pass with the scene's term. Strength is Cartesian: the
-/// axisymmetric pass holds no solid's term.
+/// The force pass with the scene's term.
 fn force_pass<const D: usize, K: Kernel<D>>(
     settings: &Settings<D>,
     space: &Space<D>,
@@ -54,8 +53,8 @@ fn force_pass<const D: usize, K: Kernel<D>>(
 ) {
     let rings = settings.geometry.rings();
     match settings.solid {
-        Some(solid) if rings.is_none() => force::pass::<D, K, _>(space, nb, s, d, solid, evolve_density, None, active),
-        _ => force::pass::<D, K, _>(space, nb, s, d, settings.force_term, evolve_density, rings, active),
+        Some(solid) => force::pass::<D, K, _>(space, nb, s, d, solid, evolve_density, rings, active),
+        None => force::pass::<D, K, _>(space, nb, s, d, settings.force_term, evolve_density, rings, active),
     }
 }
 

@@ -129,6 +129,47 @@ pub struct ColumnSpec {
     /// its time derivative: kicked with the velocities, and predicted into
     /// the field of the same name that `Derived` then holds.
     pub rate: Option<&'static str>,
+    /// What reflection across a mirror plane does to it.
+    pub parity: Parity,
+}
+
+/// How a field's components change when its particle is reflected across
+/// mirror planes (a particle that drifted through one, or the image a
+/// neighbour sees), named by the bit mask of the reflected axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Parity {
+    /// Unchanged: a scalar, or components that hold no direction.
+    Even,
+    /// Component k is T_ab of a symmetric tensor, (a, b) the k-th pair:
+    /// it changes sign where exactly one of a and b is reflected.
+    Tensor(&'static [(u8, u8)]),
+}
+
+impl Parity {
+    /// Whether component `k` changes sign under the reflection `mask`.
+    #[inline(always)]
+    pub fn flips(&self, k: usize, mask: u32) -> bool {
+        match self {
+            Parity::Even => false,
+            Parity::Tensor(pairs) => {
+                let (a, b) = pairs[k];
+                ((mask >> a) ^ (mask >> b)) & 1 == 1
+            }
+        }
+    }
+
+    /// `row` reflected by `mask`.
+    #[inline]
+    pub fn reflect(&self, mask: u32, row: &mut [f64]) {
+        if mask == 0 || *self == Parity::Even {
+            return;
+        }
+        for (k, x) in row.iter_mut().enumerate() {
+            if self.flips(k, mask) {
+                *x = -*x;
+            }
+        }
+    }
 }
 
 impl ColumnSpec {
@@ -244,6 +285,19 @@ impl Columns {
             (out.get_mut(spec.name), x, rate)
                 .into_par_iter()
                 .for_each(|(p, x, r)| *p = x + r * dt);
+        }
+    }
+
+    /// Whether any field changes under a reflection.
+    pub fn has_parity(&self) -> bool {
+        self.0.iter().any(|c| c.spec.parity != Parity::Even)
+    }
+
+    /// Particle `i`'s fields reflected across the mirror axes of `mask`.
+    pub fn reflect(&mut self, i: usize, mask: u32) {
+        for c in &mut self.0 {
+            let w = c.spec.width;
+            c.spec.parity.reflect(mask, &mut c.data[i * w..(i + 1) * w]);
         }
     }
 

@@ -141,7 +141,7 @@ pub fn pass<const D: usize, K: Kernel<D>>(
     }
     if problems.is_empty() {
         if d.columns.has(VELOCITY_GRADIENT) {
-            velocity_gradient::<D, K>(space, nb, s, d, active);
+            velocity_gradient::<D, K>(space, nb, s, d, rings.is_some(), active);
         }
         Ok(Ok(()))
     } else {
@@ -157,22 +157,29 @@ pub const VELOCITY_GRADIENT: &str = "velocity_gradient";
 /// estimate (Libersky & Petschek 1991)
 ///   ∂v_a/∂x_b |_i = −(1/ρ̄_i) Σ_j m_j (v_i − v_j)_a ∂W_ij(h_i)/∂x_i,b,
 /// exact for a linear field on a lattice, with ρ̄ the summed mass density.
+/// Rings take the planar gradient with unit weights and the planar number
+/// density n_i = Σ_j W_ij(h_i) (particles and images, self included) in
+/// place of m_j and ρ̄_i: n is as uniform across the axis as the lattice,
+/// where the rings' masses and η are not, so a field linear in (r, z)
+/// stays exact next to the axis.
 fn velocity_gradient<const D: usize, K: Kernel<D>>(
     space: &Space<D>,
     nb: &Neighbours,
     s: &State<D>,
     d: &mut Derived<D>,
+    rings: bool,
     active: std::ops::Range<usize>,
 ) {
     let (pos, mass, h) = (&s.pos, &s.mass, &s.h);
     let (vel, rho) = (&d.vel, &d.rho_sum);
     let out = d.columns.get_mut(VELOCITY_GRADIENT);
+    let weight = |j: usize| if rings { 1.0 } else { mass[j] };
     out.par_chunks_mut(D * D).enumerate().for_each(|(i, l)| {
         if !active.contains(&i) {
             return;
         }
         let f = K::factors(h[i]);
-        let mut sum = [[0.0; D]; D];
+        let (mut sum, mut n) = ([[0.0; D]; D], K::w(0.0, h[i]));
         for &e in nb.of(i) {
             let (j, image) = entry(e);
             let dx = space.separation(&pos[i], &space.image(&pos[j], image));
@@ -180,7 +187,9 @@ fn velocity_gradient<const D: usize, K: Kernel<D>>(
             if r >= f.support || r == 0.0 {
                 continue;
             }
-            let g = mass[j] * K::dw_dr_with(r, &f) / r;
+            let (w, dw) = K::w_dw_with(r, &f);
+            n += w;
+            let g = weight(j) * dw / r;
             let vj = Space::<D>::image_vector(&vel[j], image);
             for a in 0..D {
                 let dv = g * (vel[i][a] - vj[a]);
@@ -189,7 +198,7 @@ fn velocity_gradient<const D: usize, K: Kernel<D>>(
                 }
             }
         }
-        let norm = -1.0 / rho[i];
+        let norm = -1.0 / if rings { n } else { rho[i] };
         for a in 0..D {
             for b in 0..D {
                 l[a * D + b] = norm * sum[a][b];

@@ -123,7 +123,7 @@ fn pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
         let aj = g[j] * (w[i] - corr[j] * mass[i]);
         let pair = w[i] * ai * gi + w[j] * aj * gj;
         du_pressure += ai * gi * vdotr;
-        let extra = term.pair(fields, &Pair::new((i, j), dx, dv, vdotr, r, (gi, gj)), &mut sums);
+        let extra = term.pair(fields, &Pair::new((i, j, image), dx, dv, vdotr, r, (gi, gj)), &mut sums);
         let scale = pair / mass[i] + extra;
         for a in 0..D {
             acc[a] -= scale * dx[a];
@@ -188,7 +188,7 @@ fn ring_pair_sums<const D: usize, K: Kernel<D>, T: ForceTerm>(
         // Grad-h terms, along the planar separation.
         let ch = own * corr[i] * gi + w[j] * g[j] * corr[j] * gj;
         dw_dt -= corr[i] * gi * vdotr;
-        let extra = term.pair(fields, &Pair::new((i, j), dx, dv, vdotr, r, (gi, gj)), &mut sums);
+        let extra = term.pair(fields, &Pair::new((i, j, image), dx, dv, vdotr, r, (gi, gj)), &mut sums);
         for a in 0..D {
             force[a] += ch * dx[a];
             acc_extra[a] -= extra * dx[a];

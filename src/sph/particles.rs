@@ -83,7 +83,7 @@ impl<const D: usize> State<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sph::arrays::ColumnSpec;
+    use crate::sph::arrays::{ColumnSpec, Parity};
 
     #[test]
     fn records_carry_every_field_bit_for_bit() {
@@ -115,6 +115,7 @@ mod tests {
             unit: "Pa",
             snapshot: false,
             rate: None,
+            parity: Parity::Even,
         };
         s.columns.declare(spec, n);
         for (k, v) in s.columns.get_mut("pair").iter_mut().enumerate() {

@@ -65,18 +65,22 @@ impl<const D: usize> Space<D> {
     }
 
     /// Reflects a particle that has crossed a mirror plane back to its
-    /// upper side, with its velocity and acceleration.
+    /// upper side, with its velocity and acceleration; the mask of the
+    /// axes it was reflected along (0 if none).
     #[inline]
-    pub fn reflect(&self, x: &mut [f64; D], v: &mut [f64; D], acc: &mut [f64; D]) {
+    pub fn reflect(&self, x: &mut [f64; D], v: &mut [f64; D], acc: &mut [f64; D]) -> u32 {
+        let mut mask = 0;
         for a in 0..D {
             if let Some(p) = self.mirror[a] {
                 if x[a] < p {
                     x[a] = 2.0 * p - x[a];
                     v[a] = -v[a];
                     acc[a] = -acc[a];
+                    mask |= 1 << a;
                 }
             }
         }
+        mask
     }
 
     /// Separation x_i − x_j, by minimum image along periodic axes.
@@ -175,7 +179,7 @@ mod tests {
         assert_eq!(s.image(&[1.5, 3.0, -1.0], 5), [0.5, 3.0, -3.0]);
         assert_eq!(Space::<3>::image_vector(&[1.0, 2.0, 3.0], 4), [1.0, 2.0, -3.0]);
         let (mut x, mut v, mut a) = ([0.75, 0.0, -1.0], [-1.0, 1.0, 1.0], [2.0, 0.0, 0.0]);
-        s.reflect(&mut x, &mut v, &mut a);
+        assert_eq!(s.reflect(&mut x, &mut v, &mut a), 1);
         assert_eq!((x, v, a), ([1.25, 0.0, -1.0], [1.0, 1.0, 1.0], [-2.0, 0.0, 0.0]));
         assert_eq!(Space::<2>::open().images().count(), 0);
     }

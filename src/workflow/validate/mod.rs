@@ -139,7 +139,6 @@ pub fn resolve(doc: &Document, whole: Span, options: &LoadOptions, diags: &mut D
     let checkpoint = schedule::checkpoint(parts.checkpoint, diags);
     // Bodies need the dimension and the materials to be checked.
     let sim = sim?;
-    strength::check_scene(&parts.materials, &sim, diags);
     let bodies = body::resolve_all(&parts.bodies, &materials, &sim, diags);
     let deposits = deposit::resolve_all(&parts.deposits, sim.dimensions, diags);
     if diags.len() > errors_before {

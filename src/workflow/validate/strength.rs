@@ -1,9 +1,8 @@
 //! `strength { shear_modulus G  yield von_mises { stress Y } }` inside a
-//! material block, and the check that the scene's geometry supports it.
+//! material block.
 
 use super::reader::{self, BlockReader};
-use super::simulation::Simulation;
-use crate::config::{Boundary, Geometry, JohnsonCook, Strength, Yield};
+use crate::config::{JohnsonCook, Strength, Yield};
 use crate::workflow::ast::{Block, Entry};
 use crate::workflow::diagnostics::{Diagnostic, Diagnostics};
 use crate::workflow::units::Dim;
@@ -83,37 +82,4 @@ fn johnson_cook(r: &mut BlockReader, diags: &mut Diagnostics) -> Option<JohnsonC
         melt_temperature: melt?,
         heat_capacity: cp?,
     })
-}
-
-/// Reports each material given strength in a scene whose geometry the
-/// module does not model: axisymmetric (the hoop stress), or 2D and 3D with
-/// mirror planes (the shear stress of a mirror image changes sign, which
-/// the pair term and the reflection of a crossing particle do not do yet).
-pub fn check_scene(materials: &[(String, &Entry)], sim: &Simulation, diags: &mut Diagnostics) {
-    let mirrored = sim.dimensions > 1 && sim.domain.boundary.contains(&Boundary::Mirror);
-    let (why, hint) = if sim.geometry == Geometry::Axisymmetric {
-        (
-            "in Cartesian geometry only; the scene is axisymmetric",
-            "use `geometry cartesian` (1D, 2D plane strain or 3D), or remove `strength` for a fluid",
-        )
-    } else if mirrored {
-        (
-            "without mirror boundaries in 2D and 3D; the scene has a mirror plane",
-            "use `open` or `periodic` boundaries (model the whole body instead of a half or a quarter), or remove `strength` for a fluid",
-        )
-    } else {
-        return;
-    };
-    for (name, e) in materials {
-        let Some(block) = &e.block else { continue };
-        for s in block.entries.iter().filter(|s| s.key.value == "strength") {
-            diags.push(
-                Diagnostic::error(
-                    s.key.span,
-                    format!("material `{name}` has strength, which ejecta models {why}"),
-                )
-                .with_hint(hint),
-            );
-        }
-    }
 }
