@@ -190,7 +190,7 @@ fn analyze_exit_codes() {
     ];
     expect(&args, 0, "snapshots in");
     expect(&["analyze", s(&out)], 0, "| P_cc (mean peak pressure");
-    analyze_against_an_experiment(&out, dir.path());
+    crater_against_an_experiment(&out, dir.path());
     // Not an impact scene: the wrong input.
     let (sod_out, _) = sod(&dir.path().join("sod"));
     expect(&["analyze", s(&sod_out)], 1, "projectile");
@@ -213,27 +213,31 @@ fn analyze_exit_codes() {
     expect(&["analyze", s(&out)], 3, "impact_frames.csv");
 }
 
-/// `ejecta analyze --experiment`: the measured points against the run's
-/// crater, interpolated between its snapshots, and a bad file named with
-/// its line.
-fn analyze_against_an_experiment(out: &Path, dir: &Path) {
+/// scripts/crater_experiment.py on an analysed run: each measured point
+/// against the run's crater, interpolated between its snapshots, the
+/// phase means, and a bad file named with its line.
+fn crater_against_an_experiment(out: &Path, dir: &Path) {
+    let Some(python) = common::python("crater against an experiment") else {
+        return;
+    };
+    let script = root().join("scripts/crater_experiment.py");
+    let compare = |file: &Path| {
+        let o = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(out)
+            .arg(file)
+            .output()
+            .expect("python runs");
+        (o.status.code(), text(&o))
+    };
     let file = dir.join("shots.csv");
-    std::fs::write(
-        &file,
-        "# Test shots.\nquantity,time_s,length_m,phase\nradius,0.015,0.1,growth\ndepth,0.005,0.2,plateau\n\
-         depth,0.5,0.2,plateau\n",
-    )
-    .unwrap();
-    let report = expect(
-        &["analyze", s(out), "--experiment", s(&file)],
-        0,
-        "## Against the experiment",
-    );
+    let shots = "# Test shots.\nquantity,time_s,length_m,phase\nradius,0.015,0.1,growth\ndepth,0.005,0.2,plateau\n\
+                 depth,0.5,0.2,plateau\n";
+    std::fs::write(&file, shots).unwrap();
+    let (code, report) = compare(&file);
+    assert_eq!(code, Some(0), "{report}");
     assert!(report.contains("> Test shots."), "{report}");
-    assert!(
-        report.contains("| depth | plateau | 1 (1 more past the run's end) |"),
-        "{report}"
-    );
+    assert!(report.contains("| depth | plateau | 1 (1 more past the run's end) |"), "{report}");
     // The run's radius at 0.015 s, between its snapshots near 0.01 and 0.02 s.
     let frames = std::fs::read_to_string(out.join("impact_frames.csv")).unwrap();
     let column = |k: usize| -> Vec<f64> {
@@ -247,22 +251,16 @@ fn analyze_against_an_experiment(out: &Path, dir: &Path) {
     let expected = r[1] + (r[2] - r[1]) * (0.015 - t[1]) / (t[2] - t[1]);
     let points = std::fs::read_to_string(out.join("impact_experiment.csv")).unwrap();
     let row: Vec<&str> = points.lines().nth(1).unwrap().split(',').collect();
-    assert_eq!(row[..4], ["radius", "growth", "1.5e-2", "1e-1"]);
+    assert_eq!(row[..4], ["radius", "growth", "0.015", "0.1"]);
     let simulated: f64 = row[4].parse().unwrap();
     assert_eq!(simulated, expected, "{row:?} {t:?} {r:?}");
-    assert_eq!(points.lines().nth(3).unwrap(), "depth,plateau,5e-1,2e-1,");
-    std::fs::write(
-        &file,
-        "quantity,time_s,length_m,phase\nradius,0.015,0.1,growth\nrim,1,1,-\n",
-    )
-    .unwrap();
+    assert_eq!(points.lines().nth(3).unwrap(), "depth,plateau,0.5,0.2,");
+    assert!(out.join("impact_crater_experiment.png").exists());
+    std::fs::write(&file, "quantity,time_s,length_m,phase\nradius,0.015,0.1,growth\nrim,1,1,-\n").unwrap();
+    let (code, report) = compare(&file);
+    assert_eq!(code, Some(1), "{report}");
     let bad = format!("{}:3: the quantity `rim`", file.display());
-    expect(&["analyze", s(out), "--experiment", s(&file)], 1, &bad);
-    expect(
-        &["analyze", s(out), "--experiment", s(&dir.join("none.csv"))],
-        3,
-        "none.csv",
-    );
+    assert!(report.contains(&bad), "{report}");
 }
 
 /// A one-member Sod campaign (and study plan) that runs in a fraction of

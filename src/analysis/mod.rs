@@ -8,11 +8,9 @@
 //! - [`hydrostatic`]: square-test pressure scatter and shape error;
 //! - [`gresho`]: Gresho–Chan vortex;
 //! - [`impact`]: peak shock pressure (P_cc, n), crater, ejecta and energy of impacts;
-//! - [`experiment`]: measured crater radius and depth against time, and a run held against them;
 //! - [`measure`]: the accuracy figures of a finished run of a shipped problem.
 
 pub mod errors;
-pub mod experiment;
 pub mod gresho;
 pub mod hydrostatic;
 pub mod impact;

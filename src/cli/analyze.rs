@@ -1,7 +1,6 @@
 //! `ejecta analyze RUN_DIR`: impact diagnostics over a run's snapshots,
 //! written as CSV and a Markdown report into the run directory.
 
-use crate::analysis::experiment::{self, Experiment, Phase, Quantity};
 use crate::analysis::impact::{self, Frame, PeakProfile, Scene, DECAY_RANGE};
 use crate::analysis::measure::snapshot_paths;
 use crate::config::Config;
@@ -37,16 +36,8 @@ fn located(p: &Path) -> impl Fn(String) -> Error + '_ {
     move |e| Error::invalid(format!("{}: {e}", p.display()))
 }
 
-/// The experiment file at `path`, its unreadable line named.
-fn read_experiment(path: &Path) -> Result<Experiment, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io("read", path, e))?;
-    experiment::parse(&text).map_err(|e| Error::invalid(format!("{}:{}: {}", path.display(), e.line, e.message)))
-}
-
-/// Writes the CSV files, figures and report into `dir`, with the run held
-/// against the measured crater of `against` where given; returns the report.
-pub fn analyze(dir: &Path, against: Option<&Path>) -> Result<String, Error> {
-    let measured = against.map(|p| read_experiment(p).map(|e| (p, e))).transpose()?;
+/// Writes the CSV files, figures and report into `dir`; returns the report.
+pub fn analyze(dir: &Path) -> Result<String, Error> {
     let paths = snapshot_paths(dir)?;
     let first = initial(dir, &paths)?;
     let config = Config::from_ron(&first.resolved_config).map_err(|e| located(&paths[0])(e.to_string()))?;
@@ -96,101 +87,17 @@ pub fn analyze(dir: &Path, against: Option<&Path>) -> Result<String, Error> {
         let _ = writeln!(csv, "{d:e},{p:e}");
     }
     write(&dir.join("impact_peak_pressure.csv"), &csv)?;
-    let exp = measured.as_ref().map(|(_, e)| e);
-    figures(dir, &config.name, &frames, &profile, exp)?;
-    let mut text = markdown(&config, &scene, &frames, &profile, &band, last.header.time);
-    if let Some((path, e)) = &measured {
-        write(&dir.join("impact_experiment.csv"), &experiment_csv(e, &frames))?;
-        text.push_str(&experiment_markdown(path, e, &frames));
-    }
+    figures(dir, &config.name, &frames, &profile)?;
+    let text = markdown(&config, &scene, &frames, &profile, &band, last.header.time);
     write(&dir.join("impact_report.md"), &text)?;
     Ok(text)
-}
-
-/// The run's crater radius or depth against time.
-fn crater_curve(frames: &[Frame], q: Quantity) -> Vec<(f64, f64)> {
-    frames
-        .iter()
-        .map(|f| {
-            let v = match q {
-                Quantity::Radius => f.crater_radius,
-                Quantity::Depth => f.crater_depth,
-            };
-            (f.time, v)
-        })
-        .collect()
-}
-
-/// `impact_experiment.csv`: each measured point with the run's value at
-/// its time (empty past the run's end).
-fn experiment_csv(e: &Experiment, frames: &[Frame]) -> String {
-    let curves = Quantity::ALL.map(|q| crater_curve(frames, q));
-    let mut csv = String::from("quantity,phase,time_s,measured_m,simulated_m\n");
-    for p in &e.points {
-        let simulated = experiment::interpolate(&curves[p.quantity as usize], p.time);
-        let _ = writeln!(
-            csv,
-            "{},{},{:e},{:e},{}",
-            p.quantity.name(),
-            p.phase.name(),
-            p.time,
-            p.value,
-            simulated.map_or(String::new(), |v| format!("{v:e}"))
-        );
-    }
-    csv
-}
-
-/// The report's section on the experiment: per quantity and phase, the
-/// measured and simulated means at the measured times.
-fn experiment_markdown(path: &Path, e: &Experiment, frames: &[Frame]) -> String {
-    let mut t = format!("\n## Against the experiment\n\nMeasured crater: `{}`", path.display());
-    for line in &e.source {
-        let _ = write!(t, "\n> {line}");
-    }
-    t.push_str(
-        "\n\n| quantity | phase | points | measured mean | simulated mean | difference |\n|---|---|---|---|---|---|\n",
-    );
-    for q in Quantity::ALL {
-        let curve = crater_curve(frames, q);
-        for phase in Phase::COMPARED {
-            let a = experiment::agreement(e, q, phase, &curve);
-            let beyond = if a.beyond > 0 {
-                format!(" ({} more past the run's end)", a.beyond)
-            } else {
-                String::new()
-            };
-            if a.points == 0 {
-                let _ = writeln!(t, "| {} | {} | 0{beyond} | | | |", q.name(), phase.name());
-                continue;
-            }
-            let _ = writeln!(
-                t,
-                "| {} | {} | {}{beyond} | {:.4} cm | {:.4} cm | {:+.1} % |",
-                q.name(),
-                phase.name(),
-                a.points,
-                100.0 * a.experiment_mean,
-                100.0 * a.simulated_mean,
-                100.0 * a.relative_difference()
-            );
-        }
-    }
-    t.push_str("\nEach point against the run: `impact_experiment.csv`.\n");
-    t
 }
 
 /// `impact_peak_pressure.png` (log–log, with the fitted decay) and
 /// `impact_crater.png` (depth, radius and rim height against time) and
 /// `impact_ejecta.png` (ejected mass, and the part beyond the rim, against
-/// time), with the measured crater's points where given.
-fn figures(
-    dir: &Path,
-    name: &str,
-    frames: &[Frame],
-    profile: &PeakProfile,
-    measured: Option<&Experiment>,
-) -> Result<(), Error> {
+/// time).
+fn figures(dir: &Path, name: &str, frames: &[Frame], profile: &PeakProfile) -> Result<(), Error> {
     let peak: Vec<(f64, f64)> = profile
         .depth_over_a
         .iter()
@@ -240,31 +147,7 @@ fn figures(
         ("rim height", |f| f.rim_height, [44, 160, 44]),
     ];
     let title = format!("{name}: crater");
-    let points: Vec<Vec<(f64, f64)>> = Quantity::ALL
-        .map(|q| {
-            measured.map_or(Vec::new(), |e| {
-                e.points
-                    .iter()
-                    .filter(|p| p.quantity == q)
-                    .map(|p| (p.time, p.value))
-                    .collect()
-            })
-        })
-        .into();
-    let labels = ["depth, measured", "radius, measured"];
-    let colors = [[23, 60, 120], [170, 80, 0]];
-    let shots: Vec<Series> = [Quantity::Depth, Quantity::Radius]
-        .iter()
-        .zip(labels.iter().zip(colors))
-        .filter(|(q, _)| !points[**q as usize].is_empty())
-        .map(|(q, (label, color))| Series {
-            label,
-            points: &points[*q as usize],
-            color,
-            line: false,
-        })
-        .collect();
-    plot_against_time(frames, &crater, &shots, (&title, "m"), &dir.join("impact_crater.png"))?;
+    plot_against_time(frames, &crater, (&title, "m"), &dir.join("impact_crater.png"))?;
     let ejecta: [Curve; 2] = [
         ("ejected mass", |f| f.ejected_mass, [148, 103, 189]),
         (
@@ -274,18 +157,16 @@ fn figures(
         ),
     ];
     let title = format!("{name}: target mass above the surface moving upward");
-    plot_against_time(frames, &ejecta, &[], (&title, "kg"), &dir.join("impact_ejecta.png"))
+    plot_against_time(frames, &ejecta, (&title, "kg"), &dir.join("impact_ejecta.png"))
 }
 
 /// A curve of a frame quantity against time: label, quantity, colour.
 type Curve = (&'static str, fn(&Frame) -> f64, [u8; 3]);
 
-/// Plots `curves` against time on linear axes into `path`, with the
-/// `extra` series (measured points) over them.
+/// Plots `curves` against time on linear axes into `path`.
 fn plot_against_time(
     frames: &[Frame],
     curves: &[Curve],
-    extra: &[Series],
     (title, y_label): (&str, &str),
     path: &Path,
 ) -> Result<(), Error> {
@@ -302,7 +183,6 @@ fn plot_against_time(
             color: *color,
             line: true,
         })
-        .chain(extra.iter().copied())
         .collect();
     let axes = Axes {
         title,

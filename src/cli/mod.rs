@@ -107,11 +107,6 @@ enum Command {
     Analyze {
         /// A run's snapshot directory.
         dir: PathBuf,
-        /// A measured crater to hold the run against: a CSV of radius and
-        /// depth points with their source (format: docs/impacts.md; the
-        /// Prater 1970 shots are in workflows/validation/).
-        #[arg(long)]
-        experiment: Option<PathBuf>,
     },
     /// Run a campaign: one workflow over a matrix of overrides, each member
     /// in its own directory; started again, it skips finished members and
@@ -266,7 +261,7 @@ fn dispatch(command: Command) -> u8 {
         },
         Command::Resume { target, set, run } => execute(&run, |options| crate::run::resume(&target, &set, options)),
         Command::Inspect { file } => finish(inspect::inspect(&file)),
-        Command::Analyze { dir, experiment } => finish(analyze::analyze(&dir, experiment.as_deref())),
+        Command::Analyze { dir } => finish(analyze::analyze(&dir)),
         Command::Render {
             snapshots,
             color,

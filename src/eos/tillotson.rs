@@ -28,14 +28,7 @@ pub enum Tension {
     Cut { eta_cut: f64 },
     /// P = max(P, `p_min`) in every branch (e.g. iSALE's tensile limit, −2.44 GPa for Al;
     /// FDPS_SPH uses +10 MPa). The sound speed is that of the unclamped branch.
-    /// With `eta_cut`, also P = 0 in the cold expanded states of [`Tension::Cut`]:
-    /// a solid expanded that far has failed and holds no tension, where a floor
-    /// alone would let it pull at `p_min` however far it comes apart.
-    Floor {
-        p_min: f64,
-        #[serde(default)]
-        eta_cut: Option<f64>,
-    },
+    Floor { p_min: f64 },
     /// No tension at all: P = max(P, 0) in every branch, and P = 0 in the cold
     /// expanded states of [`Tension::Cut`] (ρ/ρ0 < `eta_cut`, u < E_cv). A
     /// strengthless fluid cannot hold tension: a cut alone leaves negative
@@ -49,7 +42,7 @@ impl Tension {
     /// The lowest pressure this treatment lets through, if any.
     fn p_min(&self) -> Option<f64> {
         match *self {
-            Tension::Floor { p_min, .. } => Some(p_min),
+            Tension::Floor { p_min } => Some(p_min),
             Tension::Zero { .. } => Some(0.0),
             _ => None,
         }
@@ -124,11 +117,7 @@ impl Tillotson {
     #[inline]
     fn is_cut(&self, rho: f64, u: f64) -> bool {
         match self.tension {
-            Tension::Cut { eta_cut }
-            | Tension::Zero { eta_cut }
-            | Tension::Floor {
-                eta_cut: Some(eta_cut), ..
-            } => rho < eta_cut * self.rho0 && u < self.e_cv,
+            Tension::Cut { eta_cut } | Tension::Zero { eta_cut } => rho < eta_cut * self.rho0 && u < self.e_cv,
             _ => false,
         }
     }
@@ -373,12 +362,7 @@ impl EosKind for Tillotson {
         match self.tension {
             Tension::Allow => {}
             Tension::Cut { eta_cut } | Tension::Zero { eta_cut } => p.push(("eta_cut", eta_cut)),
-            Tension::Floor { p_min, eta_cut } => {
-                p.push(("p_min", p_min));
-                if let Some(eta_cut) = eta_cut {
-                    p.push(("eta_cut", eta_cut));
-                }
-            }
+            Tension::Floor { p_min } => p.push(("p_min", p_min)),
         }
         p
     }
@@ -595,42 +579,11 @@ mod tests {
     }
 
     #[test]
-    fn a_floor_with_a_cut_holds_no_tension_once_cold_matter_has_come_apart() {
-        let p_min = -2.44e9;
-        let floor = Tillotson {
-            tension: Tension::Floor { p_min, eta_cut: None },
-            ..aluminium()
-        };
-        let failed = Tillotson {
-            tension: Tension::Floor {
-                p_min,
-                eta_cut: Some(0.8),
-            },
-            ..aluminium()
-        };
-        // Above η = 0.8 the two agree: P = max(Aμ + Bμ², p_min) at u = 0.
-        for eta in [0.81, 0.9, 0.97, 0.99, 1.0, 1.2] {
-            let rho = eta * 2700.0;
-            assert_eq!(failed.pressure(rho, 0.0), floor.pressure(rho, 0.0), "{eta}");
-        }
-        assert_eq!(failed.pressure(0.9 * 2700.0, 0.0), p_min);
-        // Below it cold matter is cut to P = 0, hot matter (u ≥ E_cv) is not.
-        for eta in [0.1, 0.5, 0.79] {
-            let rho = eta * 2700.0;
-            assert_eq!(floor.pressure(rho, 0.0), p_min);
-            assert_eq!(failed.pressure(rho, 0.0), 0.0);
-            assert_eq!(failed.pressure_and_sound_speed(rho, 1.0e5).0, 0.0);
-            let hot = 20.0e6;
-            assert_eq!(failed.pressure(rho, hot), floor.pressure(rho, hot));
-        }
-    }
-
-    #[test]
     fn tillotson_floor_bounds_pressure_below() {
         let allow = aluminium();
         let p_min = -2.44e9; // iSALE PMININ for Al
         let floor = Tillotson {
-            tension: Tension::Floor { p_min, eta_cut: None },
+            tension: Tension::Floor { p_min },
             ..aluminium()
         };
         let (mut clamped, mut free) = (0, 0);
@@ -654,10 +607,7 @@ mod tests {
         assert!(clamped > 10 && free > 10, "{clamped} {free}");
         // Positive floor (FDPS_SPH, 10 MPa) lifts the reference state.
         let hosono = Tillotson {
-            tension: Tension::Floor {
-                p_min: 1.0e7,
-                eta_cut: None,
-            },
+            tension: Tension::Floor { p_min: 1.0e7 },
             ..aluminium()
         };
         assert_eq!(hosono.pressure(2700.0, 0.0), 1.0e7);

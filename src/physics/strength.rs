@@ -396,9 +396,6 @@ pub struct SolidFields<'a> {
     rho: &'a [f64],
     /// Whether the particles are rings.
     rings: bool,
-    /// Of rings, the planar number density n = 2π r ρ/m per particle
-    /// (empty otherwise).
-    number: Vec<f64>,
     /// Positions and predicted velocities, D per particle.
     pos: &'a [f64],
     vel: &'a [f64],
@@ -411,21 +408,11 @@ impl ForceTerm for Solid {
     const NON_CENTRAL: bool = true;
 
     fn fields<'a, const D: usize>(&self, s: &'a State<D>, d: &'a Derived<D>, rings: bool) -> SolidFields<'a> {
-        let number = if rings {
-            let tau = std::f64::consts::TAU;
-            (&s.pos, &d.rho, &s.mass)
-                .into_par_iter()
-                .map(|(x, rho, m)| tau * x[0] * rho / m)
-                .collect()
-        } else {
-            Vec::new()
-        };
         SolidFields {
             viscous: ForceTerm::fields(&self.viscosity, s, d, rings),
             mass: &s.mass,
             rho: &d.rho,
             rings,
-            number,
             pos: s.pos.as_flattened(),
             vel: d.vel.as_flattened(),
             stress: d.columns.get(STRESS.name),
@@ -484,15 +471,12 @@ impl Solid {
     /// S_i : (dv ⊗ ∇W̄) balances the force's work exactly, pair by pair
     /// (Σ_i m_i v_i · a_i = −Σ_i m_i du_i), and the part of it that is
     /// S·v·∇r/r, which the hoop terms take back (`Strength::hoop_stress`).
-    /// A ring exactly on the axis has no area to carry stress (n = 0) and
-    /// gets none, as the hoop terms skip it.
     #[inline(always)]
     fn ring_weights<const D: usize>(f: &SolidFields, i: usize, j: usize, dv: &mut [f64; D]) -> (f64, f64, f64) {
         let (r_i, r_j) = (f.pos[i * D], f.pos[j * D]);
-        let (n_i, n_j) = (f.number[i], f.number[j]);
-        if r_i == 0.0 {
-            return (0.0, 0.0, 0.0);
-        }
+        let tau = std::f64::consts::TAU;
+        let n_i = tau * r_i * f.rho[i] / f.mass[i];
+        let n_j = tau * r_j * f.rho[j] / f.mass[j];
         let k = r_j / r_i;
         let vi = &f.vel[i * D..(i + 1) * D];
         for a in 0..D {
@@ -542,7 +526,7 @@ mod tensor {
     pub fn reflect(m: &mut Matrix, mask: u32) {
         for (a, row) in m.iter_mut().enumerate() {
             for (b, x) in row.iter_mut().enumerate() {
-                if crate::sph::arrays::tensor_flips(a, b, mask) {
+                if ((mask >> a) ^ (mask >> b)) & 1 == 1 {
                     *x = -*x;
                 }
             }

@@ -5,7 +5,6 @@ use super::canvas::{Canvas, Rgb, BLACK, GREY};
 use crate::error::Error;
 
 /// One data series.
-#[derive(Clone, Copy)]
 pub struct Series<'a> {
     pub label: &'a str,
     pub points: &'a [(f64, f64)],

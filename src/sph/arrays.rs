@@ -153,7 +153,7 @@ impl Parity {
             Parity::Even => false,
             Parity::Tensor(pairs) => {
                 let (a, b) = pairs[k];
-                tensor_flips(a as usize, b as usize, mask)
+                ((mask >> a) ^ (mask >> b)) & 1 == 1
             }
         }
     }
@@ -170,14 +170,6 @@ impl Parity {
             }
         }
     }
-}
-
-/// Whether reflecting along the axes in `mask` flips the sign of a
-/// tensor's component (a, b): when exactly one of its two axes is
-/// reflected.
-#[inline]
-pub fn tensor_flips(a: usize, b: usize, mask: u32) -> bool {
-    ((mask >> a) ^ (mask >> b)) & 1 == 1
 }
 
 impl ColumnSpec {

@@ -283,38 +283,27 @@ fn tension(e: &Entry, diags: &mut Diagnostics) -> Option<Tension> {
         span: e.span(),
     };
     let mut r = BlockReader::new(e.block.as_ref().unwrap_or(&empty), format!("`tension {kind}`"), diags);
-    // η of the cold expanded cut: a number in (0, 1].
-    let eta = |r: &mut BlockReader, diags: &mut Diagnostics| {
-        r.get("eta").map(|x| {
-            reader::check(
-                x,
-                reader::quantity(x, Dim::NONE, diags),
-                |v| v > 0.0 && v <= 1.0,
-                "in (0, 1]",
-                diags,
-            )
-        })
-    };
     let t = match kind {
         "none" => Some(Tension::Allow),
-        "cut" | "zero" => eta(&mut r, diags)
-            .unwrap_or(Some(TILLOTSON_ETA_CUT))
+        "cut" | "zero" => r
+            .get("eta")
+            .map_or(Some(TILLOTSON_ETA_CUT), |x| {
+                reader::check(
+                    x,
+                    reader::quantity(x, Dim::NONE, diags),
+                    |v| v > 0.0 && v <= 1.0,
+                    "in (0, 1]",
+                    diags,
+                )
+            })
             .map(|eta_cut| match kind {
                 "cut" => Tension::Cut { eta_cut },
                 _ => Tension::Zero { eta_cut },
             }),
-        _ => {
-            let p_min = r
-                .require("p_min", "-2.44 GPa", diags)
-                .and_then(|x| reader::quantity(x, Dim::PRESSURE, diags));
-            match eta(&mut r, diags) {
-                None => p_min.map(|p_min| Tension::Floor { p_min, eta_cut: None }),
-                Some(eta_cut) => p_min.zip(eta_cut).map(|(p_min, e)| Tension::Floor {
-                    p_min,
-                    eta_cut: Some(e),
-                }),
-            }
-        }
+        _ => r
+            .require("p_min", "-2.44 GPa", diags)
+            .and_then(|x| reader::quantity(x, Dim::PRESSURE, diags))
+            .map(|p_min| Tension::Floor { p_min }),
     };
     r.finish(diags);
     t
