@@ -6,7 +6,8 @@
 # (`ejecta analyze`, then scripts/crater_experiment.py); regenerates
 # docs/results/validation.md.
 # CPPR="10" (the default), "20" or "10 20" sets the resolutions;
-# ONLY="disph" or ONLY="prater_6061_rz_ssph" (scene_scheme) runs just those.
+# ONLY="disph" or ONLY="prater_6061_rz_ssph" (scene_scheme) runs just those;
+# END_ssph="15 us" (END_disph likewise) ends that scheme's runs early.
 # Writes into results/validation/cppr*/ (or under $1). At 10 CPPR a run takes
 # 10 to 40 minutes on 2 cores, at 20 CPPR about 8 times that.
 # measures: scripts/crater_experiment.py workflows/validation/prater1970_6061-T6.csv workflows/validation/prater1970_1100-O.csv
@@ -20,7 +21,7 @@ for cppr in $cpprs; do
     *) echo "CPPR takes 10 and 20, not $cppr" >&2; exit 2 ;;
   esac
 done
-provenance="$(provenance_line "${CPPR:+CPPR='$CPPR' }${ONLY:+ONLY='$ONLY' }scripts/validation.sh${1:+ $1}")"
+provenance="$(provenance_line "${CPPR:+CPPR='$CPPR' }${ONLY:+ONLY='$ONLY' }${END_disph:+END_disph='$END_disph' }${END_ssph:+END_ssph='$END_ssph' }scripts/validation.sh${1:+ $1}")"
 revision=$(provenance_revision)
 results=${1:-results/validation}
 mkdir -p "$results" docs/results
@@ -41,14 +42,16 @@ wanted() { [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" $1 "* ]] || [[ " $ONLY " == 
 # in $results/cpprCPPR/NAME_SCHEME/; a numerical failure is a result and is
 # recorded.
 simulate() {
-  local dir="$results/cppr$5/$1_$4" start end spacing
+  local dir="$results/cppr$5/$1_$4" start end spacing early="END_$4"
+  local -a until=()
+  [ -z "${!early:-}" ] || until=(--set "run.end_time=${!early}")
   spacing="$(awk -v k="$5" 'BEGIN { printf "%.6g mm", 3.175 / k }')"
   mkdir -p "$results/cppr$5"
   start=$(date +%s.%N)
   rm -f "$dir/failed" "$dir/revision"
   if ! "$bin" run -q "$2" --output "$dir" --checkpoint-dir "$dir/checkpoints" --force \
     --set "simulation.scheme=$4" --set "body.projectile.lattice.spacing=$spacing" \
-    --set "body.target.lattice.spacing=$spacing" > "$dir.log" 2>&1; then
+    --set "body.target.lattice.spacing=$spacing" ${until[@]+"${until[@]}"} > "$dir.log" 2>&1; then
     grep -m1 '^error:' "$dir.log" | sed 's/^error: //' > "$dir/failed" || true
     [ -s "$dir/failed" ] || { cat "$dir.log"; return 1; }
   fi
@@ -83,20 +86,21 @@ plateau() {
 # row NAME TARGET STRENGTH SCHEME CPPR: one line of the table, from the
 # run's log and report; a run made by another revision is marked stale.
 row() {
-  local d="$results/cppr$5/$1_$4" made label=$1 summary steps particles rate injected
+  local d="$results/cppr$5/$1_$4" made label=$1 summary steps particles rate injected t_end
   made=$(cat "$d/revision" 2>/dev/null || echo unknown)
   [ "$made" = "$revision" ] || label="$1 (stale: revision $made)"
   if [ -f "$d/failed" ]; then
-    echo "| $label | $2 | $3 | $4 | $5 | stopped: $(cat "$d/failed") |||||||| $(cat "$d/wall_seconds") s |"
+    echo "| $label | $2 | $3 | $4 | $5 | stopped: $(cat "$d/failed") ||||||||| $(cat "$d/wall_seconds") s |"
     return
   fi
   summary=$(grep -E '^[a-z0-9_]+: [0-9]+ particles, [0-9]+ steps' "$d.log" | tail -1)
   particles=$(sed -n 's/.*: \([0-9]*\) particles.*/\1/p' <<< "$summary")
   steps=$(sed -n 's/.* \([0-9]*\) steps.*/\1/p' <<< "$summary")
   rate=$(sed -n 's/.*s, \([0-9.e+]*\) particle-steps\/s.*/\1/p' <<< "$summary")
+  t_end=$(awk -F, 'END { printf "%.4g", $1 * 1e6 }' "$d/impact_frames.csv")
   injected=$(awk -F'|' 'index($0, "| energy injected by floors") == 1 { print $3 }' "$d/impact_report.md" |
     sed 's/.*(\([^ ]*\) of the initial.*/\1/')
-  echo "| $1 | $2 | $3 | $4 | $5 | $particles | $steps | $(difference "$d" radius growth) | $(difference "$d" depth growth) |" \
+  echo "| $1 | $2 | $3 | $4 | $5 | $particles | $steps | $t_end µs | $(difference "$d" radius growth) | $(difference "$d" depth growth) |" \
     "$(difference "$d" radius plateau) | $(difference "$d" depth plateau) | $(awk -F, 'END { printf "%.3f", $7 * 100 }' "$d/impact_frames.csv") cm |" \
     "$(awk -F, 'END { printf "%.3f", $6 * 100 }' "$d/impact_frames.csv") cm | $injected | $rate | $(cat "$d/wall_seconds") s |" |
     sed "s/^| $1 |/| $label |/"
@@ -118,8 +122,8 @@ table=docs/results/validation.md
     "1100-O R $(plateau workflows/validation/prater1970_1100-O.csv radius) cm, D $(plateau workflows/validation/prater1970_1100-O.csv depth) cm."
   echo "Energy injected: what the floors on negative internal energies added, over the initial kinetic energy."
   echo
-  echo "| scene | target | strength | scheme | CPPR | particles | steps | R growth | D growth | R plateau | D plateau | R at 80 µs | D at 80 µs | energy injected / KE0 | particle-steps/s | wall |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| scene | target | strength | scheme | CPPR | particles | steps | t_end | R growth | D growth | R plateau | D plateau | R at t_end | D at t_end | energy injected / KE0 | particle-steps/s | wall |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
   for cppr in $cpprs; do
     for s in "${scenes[@]}"; do
       IFS=: read -r name target strength _ _ <<< "$s"
