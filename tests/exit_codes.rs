@@ -237,7 +237,10 @@ fn crater_against_an_experiment(out: &Path, dir: &Path) {
     let (code, report) = compare(&file);
     assert_eq!(code, Some(0), "{report}");
     assert!(report.contains("> Test shots."), "{report}");
-    assert!(report.contains("| depth | plateau | 1 (1 more past the run's end) |"), "{report}");
+    assert!(
+        report.contains("| depth | plateau | 1 (1 more past the run's end) |"),
+        "{report}"
+    );
     // The run's radius at 0.015 s, between its snapshots near 0.01 and 0.02 s.
     let frames = std::fs::read_to_string(out.join("impact_frames.csv")).unwrap();
     let column = |k: usize| -> Vec<f64> {
@@ -256,7 +259,11 @@ fn crater_against_an_experiment(out: &Path, dir: &Path) {
     assert_eq!(simulated, expected, "{row:?} {t:?} {r:?}");
     assert_eq!(points.lines().nth(3).unwrap(), "depth,plateau,0.5,0.2,");
     assert!(out.join("impact_crater_experiment.png").exists());
-    std::fs::write(&file, "quantity,time_s,length_m,phase\nradius,0.015,0.1,growth\nrim,1,1,-\n").unwrap();
+    std::fs::write(
+        &file,
+        "quantity,time_s,length_m,phase\nradius,0.015,0.1,growth\nrim,1,1,-\n",
+    )
+    .unwrap();
     let (code, report) = compare(&file);
     assert_eq!(code, Some(1), "{report}");
     let bad = format!("{}:3: the quantity `rim`", file.display());
