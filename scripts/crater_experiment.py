@@ -55,13 +55,8 @@ def number(field, what):
 def read_experiment(path):
     """The source lines and the points (quantity, time s, value m, phase)."""
     source, points, units = [], [], None
-    try:
-        with open(path, encoding="utf-8") as f:
-            lines = f.read().splitlines()
-    except OSError as e:
-        sys.exit(f"error: {path}: cannot read: {e.strerror}")
-    except UnicodeDecodeError as e:
-        sys.exit(f"error: {path}: not UTF-8 text (byte {e.start})")
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().splitlines()
     for k, raw in enumerate(lines, 1):
         line = raw.strip()
         try:
@@ -87,7 +82,7 @@ def read_experiment(path):
         except BadLine as e:
             sys.exit(f"error: {path}:{k}: {e}")
     if not points:
-        sys.exit(f"error: {path}:{max(len(lines), 1)}: the file holds no measured point")
+        sys.exit(f"error: {path}:{len(lines)}: the file holds no measured point")
     return source, points
 
 
